@@ -1,0 +1,68 @@
+# Target helpers: every project target gets the same warnings, sanitizer
+# flags and optional clang-tidy, so no flag is ever set globally.
+
+function(edgecarve_target_defaults target)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
+                                           -Wnon-virtual-dtor -Wcast-align -Wunused)
+  if(EDGECARVE_WERROR_ENABLED)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  # GCC 12 reports false -Wrestrict positives inside libstdc++'s string
+  # concatenation at -O2/-O3 (GCC bug 105329).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
+  if(EDGECARVE_ASAN_ENABLED)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined)
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+  endif()
+  if(EDGECARVE_TSAN_ENABLED)
+    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
+    target_link_options(${target} PUBLIC -fsanitize=thread)
+  endif()
+  if(EDGECARVE_CLANG_TIDY_ENABLED)
+    set_target_properties(${target} PROPERTIES CXX_CLANG_TIDY "clang-tidy")
+  endif()
+endfunction()
+
+# edgecarve_add_library(NAME <name> SRCS ... [PUBLIC_LINK ...] [PRIVATE_LINK ...])
+# Headers live beside their sources and are included from the repository
+# root, e.g. #include "core/common/time.h".
+function(edgecarve_add_library)
+  cmake_parse_arguments(ARG "" "NAME" "SRCS;PUBLIC_LINK;PRIVATE_LINK" ${ARGN})
+  add_library(${ARG_NAME} STATIC ${ARG_SRCS})
+  target_include_directories(${ARG_NAME} PUBLIC "${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${ARG_NAME} PUBLIC ${ARG_PUBLIC_LINK} PRIVATE ${ARG_PRIVATE_LINK})
+  set_target_properties(${ARG_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  edgecarve_target_defaults(${ARG_NAME})
+endfunction()
+
+# edgecarve_add_executable(NAME <name> SRCS ... [LINK ...] [INSTALL])
+function(edgecarve_add_executable)
+  cmake_parse_arguments(ARG "INSTALL" "NAME" "SRCS;LINK" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SRCS})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LINK})
+  edgecarve_target_defaults(${ARG_NAME})
+  if(ARG_INSTALL)
+    install(TARGETS ${ARG_NAME} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endfunction()
+
+# edgecarve_add_test(NAME <module/name> SRCS ... [LINK ...] [LABELS ...] [TIMEOUT s])
+# One executable per test file group, registered with ctest under the
+# module-qualified name; the shared test main resets seeds before each test.
+function(edgecarve_add_test)
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SRCS;LINK;LABELS" ${ARGN})
+  string(REPLACE "/" "_" exe "test_${ARG_NAME}")
+  add_executable(${exe} ${ARG_SRCS})
+  target_link_libraries(${exe} PRIVATE edgecarve_test_support ${ARG_LINK})
+  edgecarve_target_defaults(${exe})
+  add_test(NAME ${ARG_NAME} COMMAND ${exe})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
+    ENVIRONMENT "EDGECARVE_BINARY_DIR=${PROJECT_BINARY_DIR}")
+endfunction()

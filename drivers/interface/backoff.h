@@ -1,0 +1,51 @@
+// Reconnection back-off shared by the live drivers: after a device is lost,
+// attempts are spaced initial, initial*factor, ... up to max.
+#pragma once
+
+#include <algorithm>
+#include <string>
+
+#include "core/common/time.h"
+
+namespace edgecarve {
+
+struct BackoffOptions {
+  DurationNs initial_ns = 200 * kNanosPerMilli;  // first retry delay
+  DurationNs max_ns = 5 * kNanosPerSecond;       // delay cap
+  double factor = 2.0;                           // growth per failed attempt
+
+  std::string Check() const {
+    if (initial_ns <= 0) return "backoff: initial_ns must be > 0";
+    if (max_ns < initial_ns) return "backoff: max_ns must be >= initial_ns";
+    if (!(factor >= 1.0)) return "backoff: factor must be >= 1";
+    return {};
+  }
+};
+
+// Not thread-safe; owned by the driver thread.
+class Backoff {
+ public:
+  explicit Backoff(const BackoffOptions& options = {}) : options_(options) {}
+
+  // Starts a new outage at `now`: the first attempt is due after initial_ns.
+  void Start(TimestampNs now) {
+    delay_ = options_.initial_ns;
+    due_ = now + delay_;
+  }
+  bool Due(TimestampNs now) const { return now >= due_; }
+  TimestampNs DueAt() const { return due_; }
+  // A failed attempt at `now` pushes the next one further out.
+  void Failed(TimestampNs now) {
+    delay_ = std::min<DurationNs>(options_.max_ns,
+                                  static_cast<DurationNs>(static_cast<double>(delay_) * options_.factor));
+    due_ = now + delay_;
+  }
+  DurationNs CurrentDelay() const { return delay_; }
+
+ private:
+  BackoffOptions options_;
+  DurationNs delay_ = 0;
+  TimestampNs due_ = 0;
+};
+
+}  // namespace edgecarve

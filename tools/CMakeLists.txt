@@ -1,0 +1,5 @@
+# tools: command-line programs.
+add_subdirectory(bench)
+add_subdirectory(eval)
+add_subdirectory(sim)
+add_subdirectory(ctl)
