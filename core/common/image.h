@@ -27,7 +27,7 @@ struct GrayImage {
 
 // One camera frame as the core receives it.
 struct Frame {
-  TimestampNs time_ns = 0;    // exposure mid-point on the common clock
+  TimestampNs time_ns = 0;     // exposure mid-point on the common clock
   std::uint64_t sequence = 0;  // source frame counter (gaps = drops upstream)
   GrayImage image;
 };

@@ -42,7 +42,7 @@ class LogLine {
 
 }  // namespace edgecarve
 
-#define EC_LOG(level, component)                                        \
-  if (!::edgecarve::LogEnabled(::edgecarve::LogLevel::level)) {         \
-  } else                                                                \
+#define EC_LOG(level, component)                                \
+  if (!::edgecarve::LogEnabled(::edgecarve::LogLevel::level)) { \
+  } else                                                        \
     ::edgecarve::LogLine(::edgecarve::LogLevel::level, component)

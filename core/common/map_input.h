@@ -5,10 +5,10 @@
 // update. Points are new (the front-end never re-sends a point).
 #pragma once
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/common/pose.h"
 #include "core/common/time.h"

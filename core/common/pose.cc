@@ -7,13 +7,14 @@ namespace edgecarve {
 
 Rigid3d InterpolatePose(const StampedPose& a, const StampedPose& b, TimestampNs t) {
   assert(a.time_ns != b.time_ns);
-  const double alpha = static_cast<double>(t - a.time_ns) / static_cast<double>(b.time_ns - a.time_ns);
+  const double alpha =
+      static_cast<double>(t - a.time_ns) / static_cast<double>(b.time_ns - a.time_ns);
   const Eigen::Quaterniond qa(a.world_from_camera.rotation());
   const Eigen::Quaterniond qb(b.world_from_camera.rotation());
   Rigid3d out = Rigid3d::Identity();
   out.linear() = qa.slerp(alpha, qb).normalized().toRotationMatrix();
-  out.translation() = (1.0 - alpha) * a.world_from_camera.translation() +
-                      alpha * b.world_from_camera.translation();
+  out.translation() =
+      (1.0 - alpha) * a.world_from_camera.translation() + alpha * b.world_from_camera.translation();
   return out;
 }
 

@@ -29,8 +29,8 @@ const char* ToString(ReadStatus status);
 
 // Counters a source keeps; all monotonic, readable from any thread.
 struct SourceCounters {
-  std::atomic<std::uint64_t> delivered{0};     // frames or samples handed out
-  std::atomic<std::uint64_t> bad_input{0};     // corrupt/short/unreadable items skipped
+  std::atomic<std::uint64_t> delivered{0};      // frames or samples handed out
+  std::atomic<std::uint64_t> bad_input{0};      // corrupt/short/unreadable items skipped
   std::atomic<std::uint64_t> device_errors{0};  // failed ioctls, lost connections
   std::atomic<std::uint64_t> reconnects{0};     // successful re-opens after a loss
 };

@@ -1,12 +1,12 @@
 // "key: v1 v2 ..." text files (KITTI calibration), parsed with line numbers.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace edgecarve {
 

@@ -1,10 +1,11 @@
 #include "drivers/replay/kitti_odometry.h"
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "core/common/error.h"
@@ -26,7 +27,8 @@ std::vector<std::string> ReadLines(const fs::path& path) {
   return lines;
 }
 
-std::vector<double> ParseNumbers(const std::string& line, std::size_t count, const std::string& where) {
+std::vector<double> ParseNumbers(const std::string& line, std::size_t count,
+                                 const std::string& where) {
   std::istringstream tokens(line);
   std::vector<double> numbers;
   std::string token;
@@ -97,8 +99,8 @@ KittiOdometrySequence KittiOdometrySequence::Open(const fs::path& sequence_dir) 
   if (!fs::exists(poses_path)) poses_path = sequence_dir / "poses.txt";
   const auto pose_lines = ReadLines(poses_path);
   for (std::size_t i = 0; i < pose_lines.size(); ++i) {
-    const auto n = ParseNumbers(pose_lines[i], 12,
-                                FileLine(poses_path.string(), static_cast<int>(i + 1)));
+    const auto n =
+        ParseNumbers(pose_lines[i], 12, FileLine(poses_path.string(), static_cast<int>(i + 1)));
     Rigid3d pose = Rigid3d::Identity();
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 4; ++c) pose.matrix()(r, c) = n[static_cast<std::size_t>(r * 4 + c)];

@@ -1,10 +1,11 @@
 #include "drivers/replay/kitti_raw.h"
 
 #include <GeographicLib/LocalCartesian.hpp>
+
 #include <algorithm>
 #include <cerrno>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 
@@ -88,8 +89,12 @@ KittiRawDrive KittiRawDrive::Open(const fs::path& drive_dir, const KittiRawOptio
   const std::string x = "0" + std::to_string(options.camera_index);
   const Eigen::Matrix<double, 3, 4> p_rect = cam_to_cam.Matrix3x4("P_rect_" + x);
   const auto size = cam_to_cam.Numbers("S_rect_" + x, 2);
-  drive.intrinsics_ = PinholeIntrinsics{p_rect(0, 0), p_rect(1, 1), p_rect(0, 2), p_rect(1, 2),
-                                        static_cast<int>(size[0]), static_cast<int>(size[1])};
+  drive.intrinsics_ = PinholeIntrinsics{p_rect(0, 0),
+                                        p_rect(1, 1),
+                                        p_rect(0, 2),
+                                        p_rect(1, 2),
+                                        static_cast<int>(size[0]),
+                                        static_cast<int>(size[1])};
   if (const std::string problem = drive.intrinsics_.Check(); !problem.empty()) {
     throw InputError((calib_dir / "calib_cam_to_cam.txt").string(), "P_rect_" + x + ": " + problem);
   }
@@ -116,8 +121,8 @@ KittiRawDrive KittiRawDrive::Open(const fs::path& drive_dir, const KittiRawOptio
   drive.image_times_ = ReadTimestampsFile(image_dir / "timestamps.txt");
   if (drive.image_times_.size() <= drive.frame_indices_.back()) {
     throw InputError((image_dir / "timestamps.txt").string(),
-                     "has " + std::to_string(drive.image_times_.size()) +
-                         " lines but image " + TenDigits(drive.frame_indices_.back()) + " exists");
+                     "has " + std::to_string(drive.image_times_.size()) + " lines but image " +
+                         TenDigits(drive.frame_indices_.back()) + " exists");
   }
   const fs::path velo_times = drive_dir / "velodyne_points" / "timestamps.txt";
   if (fs::exists(velo_times)) drive.velodyne_times_ = ReadTimestampsFile(velo_times);
@@ -175,8 +180,9 @@ TimestampNs KittiRawDrive::FrameTime(std::size_t i) const {
 Rigid3d KittiRawDrive::WorldFromImuAt(TimestampNs t) const {
   if (!options_.interpolate_poses) {
     // Nearest record in time.
-    const auto it = std::lower_bound(imu_poses_.begin(), imu_poses_.end(), t,
-                                     [](const StampedPose& p, TimestampNs v) { return p.time_ns < v; });
+    const auto it =
+        std::lower_bound(imu_poses_.begin(), imu_poses_.end(), t,
+                         [](const StampedPose& p, TimestampNs v) { return p.time_ns < v; });
     if (it == imu_poses_.end()) return imu_poses_.back().world_from_camera;
     if (it == imu_poses_.begin()) return it->world_from_camera;
     const auto before = std::prev(it);
@@ -192,9 +198,9 @@ Rigid3d KittiRawDrive::WorldFromImuAt(TimestampNs t) const {
 }
 
 std::optional<Rigid3d> KittiRawDrive::WorldFromImuChecked(TimestampNs t) const {
-  const auto upper = std::upper_bound(
-      imu_poses_.begin(), imu_poses_.end(), t,
-      [](TimestampNs v, const StampedPose& p) { return v < p.time_ns; });
+  const auto upper =
+      std::upper_bound(imu_poses_.begin(), imu_poses_.end(), t,
+                       [](TimestampNs v, const StampedPose& p) { return v < p.time_ns; });
   bool covered = false;
   if (upper == imu_poses_.begin()) {
     covered = upper->time_ns - t <= options_.max_pose_gap_ns;  // short extrapolation
@@ -240,7 +246,8 @@ TimestampNs KittiRawDrive::VelodynePointTime(std::size_t i, const Eigen::Vector3
   const DurationNs period = k < velodyne_periods_.size() ? velodyne_periods_[k] : 0;
   // Azimuth decreases with time (clockwise from above); 0 at the scan time.
   const double azimuth = std::atan2(static_cast<double>(point.y()), static_cast<double>(point.x()));
-  return VelodyneTime(i) - static_cast<DurationNs>(azimuth / (2.0 * M_PI) * static_cast<double>(period));
+  return VelodyneTime(i) -
+         static_cast<DurationNs>(azimuth / (2.0 * M_PI) * static_cast<double>(period));
 }
 
 std::vector<Eigen::Vector3d> KittiRawDrive::VelodynePointsInWorld(std::size_t i,
@@ -250,7 +257,8 @@ std::vector<Eigen::Vector3d> KittiRawDrive::VelodynePointsInWorld(std::size_t i,
   const std::size_t k = frame_indices_[i];
   if (k >= velodyne_periods_.size() || velodyne_periods_[k] == 0) {
     const Rigid3d world_from_velodyne = WorldFromVelodyne(i);
-    for (const auto& p : scan.points_in_velodyne) points.push_back(world_from_velodyne * p.cast<double>());
+    for (const auto& p : scan.points_in_velodyne)
+      points.push_back(world_from_velodyne * p.cast<double>());
     return points;
   }
   // Poses at 1 ms steps over the sweep are exact to well under a millimetre
@@ -263,8 +271,8 @@ std::vector<Eigen::Vector3d> KittiRawDrive::VelodynePointsInWorld(std::size_t i,
   }
   for (const auto& p : scan.points_in_velodyne) {
     const TimestampNs t = VelodynePointTime(i, p);
-    const auto slot = static_cast<std::size_t>(std::clamp<TimestampNs>((t - t0 + kStep / 2) / kStep, 0,
-                                                                       static_cast<TimestampNs>(table.size()) - 1));
+    const auto slot = static_cast<std::size_t>(std::clamp<TimestampNs>(
+        (t - t0 + kStep / 2) / kStep, 0, static_cast<TimestampNs>(table.size()) - 1));
     points.push_back(table[slot] * p.cast<double>());
   }
   return points;

@@ -25,13 +25,13 @@
 // or corrupt PNG or Velodyne file; a replay catches, counts and skips.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/common/camera.h"
 #include "core/common/geo.h"
@@ -105,7 +105,7 @@ class KittiRawDrive {
 
   std::filesystem::path ImagePath(std::size_t i) const;
   std::filesystem::path VelodynePath(std::size_t i) const;
-  GrayImage LoadImage(std::size_t i) const;    // throws InputError
+  GrayImage LoadImage(std::size_t i) const;        // throws InputError
   VelodyneScan LoadVelodyne(std::size_t i) const;  // throws InputError
 
  private:
@@ -119,11 +119,11 @@ class KittiRawDrive {
   Rigid3d imu_from_camera_ = Rigid3d::Identity();
   Rigid3d imu_from_velodyne_ = Rigid3d::Identity();
   std::vector<std::size_t> frame_indices_;
-  std::vector<TimestampNs> image_times_;     // per file index
-  std::vector<TimestampNs> velodyne_times_;  // per file index, may be empty
+  std::vector<TimestampNs> image_times_;      // per file index
+  std::vector<TimestampNs> velodyne_times_;   // per file index, may be empty
   std::vector<DurationNs> velodyne_periods_;  // per file index, may be empty
   std::vector<OxtsRecord> oxts_;
-  std::vector<StampedPose> imu_poses_;       // world_from_imu in StampedPose::world_from_camera
+  std::vector<StampedPose> imu_poses_;  // world_from_imu in StampedPose::world_from_camera
   std::vector<std::string> skipped_oxts_records_;
 };
 

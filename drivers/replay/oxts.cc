@@ -32,8 +32,8 @@ double ParseDouble(std::string_view token, int field, const std::string& where) 
   errno = 0;
   const double value = std::strtod(text.c_str(), &end);
   if (end != text.c_str() + text.size() || errno == ERANGE) {
-    throw InputError(where, "OXTS field " + std::to_string(field + 1) + " is not a number: '" +
-                                text + "'");
+    throw InputError(
+        where, "OXTS field " + std::to_string(field + 1) + " is not a number: '" + text + "'");
   }
   return value;
 }
@@ -41,11 +41,36 @@ double ParseDouble(std::string_view token, int field, const std::string& where) 
 }  // namespace
 
 std::array<double, 30> OxtsRecord::AsFields() const {
-  return {lat_deg, lon_deg, alt_m, roll, pitch, yaw, vn, ve, vf, vl,
-          vu, ax, ay, az, af, al, au, wx, wy, wz,
-          wf, wl, wu, pos_accuracy, vel_accuracy, static_cast<double>(navstat),
-          static_cast<double>(numsats), static_cast<double>(posmode),
-          static_cast<double>(velmode), static_cast<double>(orimode)};
+  return {lat_deg,
+          lon_deg,
+          alt_m,
+          roll,
+          pitch,
+          yaw,
+          vn,
+          ve,
+          vf,
+          vl,
+          vu,
+          ax,
+          ay,
+          az,
+          af,
+          al,
+          au,
+          wx,
+          wy,
+          wz,
+          wf,
+          wl,
+          wu,
+          pos_accuracy,
+          vel_accuracy,
+          static_cast<double>(navstat),
+          static_cast<double>(numsats),
+          static_cast<double>(posmode),
+          static_cast<double>(velmode),
+          static_cast<double>(orimode)};
 }
 
 OxtsRecord ParseOxtsLine(std::string_view line, const std::string& where) {

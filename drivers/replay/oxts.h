@@ -11,8 +11,8 @@ namespace edgecarve {
 
 struct OxtsRecord {
   TimestampNs time_ns = 0;
-  double lat_deg = 0, lon_deg = 0, alt_m = 0;  // WGS84, ellipsoidal height per the devkit
-  double roll = 0, pitch = 0, yaw = 0;         // rad; yaw 0 = east, counter-clockwise
+  double lat_deg = 0, lon_deg = 0, alt_m = 0;     // WGS84, ellipsoidal height per the devkit
+  double roll = 0, pitch = 0, yaw = 0;            // rad; yaw 0 = east, counter-clockwise
   double vn = 0, ve = 0, vf = 0, vl = 0, vu = 0;  // m/s
   double ax = 0, ay = 0, az = 0, af = 0, al = 0, au = 0;  // m/s^2
   double wx = 0, wy = 0, wz = 0, wf = 0, wl = 0, wu = 0;  // rad/s

@@ -89,7 +89,8 @@ bool LooksLikeKittiOdometry(const fs::path& dir) {
 std::optional<fs::path> SingleRawDriveBelow(const fs::path& root) {
   std::vector<fs::path> found;
   std::error_code error;
-  for (fs::recursive_directory_iterator it(root, error), end; !error && it != end; it.increment(error)) {
+  for (fs::recursive_directory_iterator it(root, error), end; !error && it != end;
+       it.increment(error)) {
     if (it.depth() > 2) {
       it.disable_recursion_pending();
       continue;

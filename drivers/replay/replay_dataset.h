@@ -72,7 +72,8 @@ class ReplayClock {
   DurationNs TimeUntilDue(TimestampNs recorded_time);
   // Sleeps until `recorded_time` is due, `timeout_ns` passed or `stop` turns
   // true (checked every 10 ms). True when due.
-  bool WaitUntilDue(TimestampNs recorded_time, DurationNs timeout_ns, const std::atomic<bool>& stop);
+  bool WaitUntilDue(TimestampNs recorded_time, DurationNs timeout_ns,
+                    const std::atomic<bool>& stop);
 
  private:
   const ReplayRate rate_;
@@ -108,7 +109,8 @@ class ReplayCameraSource final : public CameraSource {
 // Replays the vehicle poses.
 class ReplayPoseSource final : public PoseSource {
  public:
-  ReplayPoseSource(std::shared_ptr<const ReplayDataset> dataset, std::shared_ptr<ReplayClock> clock);
+  ReplayPoseSource(std::shared_ptr<const ReplayDataset> dataset,
+                   std::shared_ptr<ReplayClock> clock);
 
   std::string Name() const override;
   std::string Start() override;

@@ -19,8 +19,9 @@ std::vector<TimestampNs> ReadTimestampsFile(const std::filesystem::path& path) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const auto t = ParseCalendarTimestamp(line);
     if (!t) {
-      throw InputError(FileLine(path.string(), line_number),
-                       "malformed timestamp '" + line + "' (expected YYYY-MM-DD hh:mm:ss.nnnnnnnnn)");
+      throw InputError(
+          FileLine(path.string(), line_number),
+          "malformed timestamp '" + line + "' (expected YYYY-MM-DD hh:mm:ss.nnnnnnnnn)");
     }
     if (!times.empty() && *t < times.back()) {
       throw InputError(FileLine(path.string(), line_number), "timestamp goes backwards");

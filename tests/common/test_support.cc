@@ -47,7 +47,8 @@ std::optional<fs::path> KittiSampleDrive() {
 
 fs::path BuiltProgram(const std::string& name) {
   const char* binary_dir = std::getenv("EDGECARVE_BINARY_DIR");
-  const fs::path root = binary_dir != nullptr ? fs::path(binary_dir) : fs::path(EDGECARVE_BINARY_DIR);
+  const fs::path root =
+      binary_dir != nullptr ? fs::path(binary_dir) : fs::path(EDGECARVE_BINARY_DIR);
   for (const char* sub : {"tools", "daemon", "."}) {
     for (const auto& candidate : {root / sub / name}) {
       if (fs::exists(candidate)) return candidate;

@@ -42,10 +42,10 @@ int RunCommand(const std::string& command, std::string* output = nullptr);
 }  // namespace edgecarve::testing
 
 // Skips the current test with a clear message when the KITTI sample is absent.
-#define EDGECARVE_REQUIRE_KITTI_SAMPLE(drive_var)                                          \
-  const auto drive_var##_optional = ::edgecarve::testing::KittiSampleDrive();              \
-  if (!drive_var##_optional) {                                                             \
-    GTEST_SKIP() << "KITTI sample not found under " << ::edgecarve::testing::DataRoot()    \
-                 << " (set EDGECARVE_DATA_DIR to the folder holding kitti-raw-0009)";      \
-  }                                                                                        \
+#define EDGECARVE_REQUIRE_KITTI_SAMPLE(drive_var)                                       \
+  const auto drive_var##_optional = ::edgecarve::testing::KittiSampleDrive();           \
+  if (!drive_var##_optional) {                                                          \
+    GTEST_SKIP() << "KITTI sample not found under " << ::edgecarve::testing::DataRoot() \
+                 << " (set EDGECARVE_DATA_DIR to the folder holding kitti-raw-0009)";   \
+  }                                                                                     \
   const std::filesystem::path drive_var = *drive_var##_optional

@@ -9,7 +9,8 @@ namespace {
 
 TEST(RollPitchYaw, KittiConventions) {
   // yaw = pi/2 turns the forward axis (x) to north (y).
-  const Eigen::Vector3d forward = RotationFromRollPitchYaw(0, 0, M_PI / 2) * Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d forward =
+      RotationFromRollPitchYaw(0, 0, M_PI / 2) * Eigen::Vector3d::UnitX();
   EXPECT_NEAR((forward - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-12);
   // Positive pitch = front down.
   const Eigen::Vector3d pitched = RotationFromRollPitchYaw(0, 0.1, 0) * Eigen::Vector3d::UnitX();
@@ -29,7 +30,8 @@ TEST(InterpolatePose, MidpointOfTranslationAndRotation) {
   EXPECT_NEAR(Eigen::AngleAxisd(mid.linear()).angle(), 0.2, 1e-12);
   EXPECT_TRUE(IsValidRigid(mid));
   // Endpoints are reproduced exactly enough.
-  EXPECT_NEAR((InterpolatePose(a, b, 100).matrix() - b.world_from_camera.matrix()).norm(), 0, 1e-12);
+  EXPECT_NEAR((InterpolatePose(a, b, 100).matrix() - b.world_from_camera.matrix()).norm(), 0,
+              1e-12);
 }
 
 TEST(IsValidRigid, RejectsNanAndScale) {

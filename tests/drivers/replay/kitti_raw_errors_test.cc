@@ -1,10 +1,10 @@
 // KittiRawDrive on small drives written by the test: the happy path, and every
 // kind of bad input named with its file and line.
 #include <gtest/gtest.h>
-
-#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include <fstream>
 
 #include "core/common/error.h"
 #include "drivers/replay/kitti_raw.h"
@@ -39,8 +39,8 @@ fs::path WriteMiniDrive(const fs::path& root) {
   std::string image_times;
   std::string oxts_times;
   for (int k = 0; k < kFrames; ++k) {
-    const std::string stamp = "2030-01-01 00:00:0" + std::to_string(k / 10) + "." +
-                              std::to_string(k % 10) + "00000000";
+    const std::string stamp =
+        "2030-01-01 00:00:0" + std::to_string(k / 10) + "." + std::to_string(k % 10) + "00000000";
     image_times += stamp + "\n";
     oxts_times += stamp + "\n";
     OxtsRecord r;
@@ -80,8 +80,9 @@ TEST(KittiRawDrive, OpensMiniDriveAndChainsPoses) {
   // 1.5 m up, its optical axis pointing east.
   const Rigid3d world_from_camera = drive.WorldFromCamera(0);
   EXPECT_NEAR((world_from_camera.translation() - Eigen::Vector3d(1, 0, 1.5)).norm(), 0, 1e-9);
-  EXPECT_NEAR((world_from_camera.linear() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitX()).norm(),
-              0, 1e-9);
+  EXPECT_NEAR(
+      (world_from_camera.linear() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitX()).norm(), 0,
+      1e-9);
   EXPECT_GT(drive.WorldFromCamera(3).translation().x(), 3.0);
   EXPECT_EQ(drive.LoadImage(2).at(3, 3), 20);
   EXPECT_EQ(drive.FrameTime(1) - drive.FrameTime(0), 100 * kNanosPerMilli);

@@ -2,14 +2,14 @@
 // geodesy, camera/Velodyne calibration and frame-to-frame consistency.
 #include <GeographicLib/Geocentric.hpp>
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/video/tracking.hpp>
 
 #include "drivers/replay/kitti_raw.h"
 #include "tests/common/test_support.h"
@@ -39,8 +39,8 @@ TEST(KittiSample, OxtsToEnuMatchesIndependentEcefComputation) {
   const double lat = origin.latitude_deg * M_PI / 180.0;
   const double lon = origin.longitude_deg * M_PI / 180.0;
   Eigen::Matrix3d enu_from_ecef;
-  enu_from_ecef << -std::sin(lon), std::cos(lon), 0.0,                                   //
-      -std::sin(lat) * std::cos(lon), -std::sin(lat) * std::sin(lon), std::cos(lat),     //
+  enu_from_ecef << -std::sin(lon), std::cos(lon), 0.0,                                //
+      -std::sin(lat) * std::cos(lon), -std::sin(lat) * std::sin(lon), std::cos(lat),  //
       std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat);
   double worst_m = 0.0;
   for (std::size_t k = 0; k < drive.OxtsRecords().size(); ++k) {
@@ -48,10 +48,12 @@ TEST(KittiSample, OxtsToEnuMatchesIndependentEcefComputation) {
     double x = 0, y = 0, z = 0;
     earth.Forward(r.lat_deg, r.lon_deg, r.alt_m, x, y, z);
     const Eigen::Vector3d expected = enu_from_ecef * Eigen::Vector3d(x - x0, y - y0, z - z0);
-    worst_m = std::max(worst_m, (drive.ImuPoses()[k].world_from_camera.translation() - expected).norm());
+    worst_m =
+        std::max(worst_m, (drive.ImuPoses()[k].world_from_camera.translation() - expected).norm());
   }
   RecordProperty("oxts_enu_max_error_m", std::to_string(worst_m));
-  std::printf("OXTS->ENU vs independent ECEF->ENU: max difference %.3g m over 447 records\n", worst_m);
+  std::printf("OXTS->ENU vs independent ECEF->ENU: max difference %.3g m over 447 records\n",
+              worst_m);
   EXPECT_LT(worst_m, 1e-3);
 }
 
@@ -80,10 +82,12 @@ std::vector<cv::Point2d> DepthDiscontinuities(const KittiRawDrive& drive, std::s
     const Projected& p = projected[i];
     bool has_far_neighbour = false;
     for (std::size_t j = i + 1; j < projected.size() && projected[j].u - p.u <= 3.0; ++j) {
-      has_far_neighbour |= std::abs(projected[j].v - p.v) <= 1.0 && projected[j].depth > 1.3 * p.depth + 1.0;
+      has_far_neighbour |=
+          std::abs(projected[j].v - p.v) <= 1.0 && projected[j].depth > 1.3 * p.depth + 1.0;
     }
     for (std::size_t j = i; j-- > 0 && p.u - projected[j].u <= 3.0;) {
-      has_far_neighbour |= std::abs(projected[j].v - p.v) <= 1.0 && projected[j].depth > 1.3 * p.depth + 1.0;
+      has_far_neighbour |=
+          std::abs(projected[j].v - p.v) <= 1.0 && projected[j].depth > 1.3 * p.depth + 1.0;
     }
     if (has_far_neighbour) boundary.emplace_back(p.u, p.v);
   }
@@ -98,7 +102,8 @@ struct EdgeAlignment {
   std::size_t points = 0;
 };
 
-EdgeAlignment MeasureEdgeAlignment(const KittiRawDrive& drive, const std::vector<cv::Mat>& distance_maps,
+EdgeAlignment MeasureEdgeAlignment(const KittiRawDrive& drive,
+                                   const std::vector<cv::Mat>& distance_maps,
                                    const Eigen::Matrix3d& camera_perturbation) {
   std::vector<double> distances;
   double score = 0.0;
@@ -127,11 +132,13 @@ TEST(KittiSample, VelodyneDepthDiscontinuitiesFallOnImageEdges) {
     cv::distanceTransform(255 - edges, distance_to_edge, cv::DIST_L2, cv::DIST_MASK_PRECISE);
     distance_maps.push_back(distance_to_edge);
   }
-  const EdgeAlignment chain = MeasureEdgeAlignment(drive, distance_maps, Eigen::Matrix3d::Identity());
+  const EdgeAlignment chain =
+      MeasureEdgeAlignment(drive, distance_maps, Eigen::Matrix3d::Identity());
   ASSERT_GT(chain.points, 500U);
-  std::printf("Velodyne depth discontinuities: %zu points over %zu scans, median distance to the "
-              "nearest Canny edge %.2f px, alignment score %.3f\n",
-              chain.points, distance_maps.size(), chain.median_px, chain.score);
+  std::printf(
+      "Velodyne depth discontinuities: %zu points over %zu scans, median distance to the "
+      "nearest Canny edge %.2f px, alignment score %.3f\n",
+      chain.points, distance_maps.size(), chain.median_px, chain.score);
   RecordProperty("discontinuity_median_px", std::to_string(chain.median_px));
   EXPECT_LE(chain.median_px, 2.0);
   // The distance alone is weak evidence in cluttered streets (edges are
@@ -140,7 +147,8 @@ TEST(KittiSample, VelodyneDepthDiscontinuitiesFallOnImageEdges) {
   const std::array<Eigen::Vector3d, 2> axes = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()};
   for (const Eigen::Vector3d& axis : axes) {
     for (const double degrees : {-1.0, 1.0}) {
-      const Eigen::Matrix3d turn = Eigen::AngleAxisd(degrees * M_PI / 180.0, axis).toRotationMatrix();
+      const Eigen::Matrix3d turn =
+          Eigen::AngleAxisd(degrees * M_PI / 180.0, axis).toRotationMatrix();
       const EdgeAlignment turned = MeasureEdgeAlignment(drive, distance_maps, turn);
       std::printf("  camera turned %+.0f deg about %s: median %.2f px, score %.3f\n", degrees,
                   axis.x() > 0 ? "x" : "y", turned.median_px, turned.score);
@@ -157,7 +165,8 @@ Eigen::Vector3d TriangulateTrack(const std::vector<Eigen::Matrix<double, 3, 4>>&
     a.row(2 * i) = pixels[i].x() * projections[i].row(2) - projections[i].row(0);
     a.row(2 * i + 1) = pixels[i].y() * projections[i].row(2) - projections[i].row(1);
   }
-  const Eigen::Vector4d h = Eigen::JacobiSVD<Eigen::MatrixXd>(a, Eigen::ComputeFullV).matrixV().col(3);
+  const Eigen::Vector4d h =
+      Eigen::JacobiSVD<Eigen::MatrixXd>(a, Eigen::ComputeFullV).matrixV().col(3);
   Eigen::Vector3d x = h.head<3>() / h(3);
   for (int iteration = 0; iteration < 20; ++iteration) {
     Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
@@ -166,8 +175,12 @@ Eigen::Vector3d TriangulateTrack(const std::vector<Eigen::Matrix<double, 3, 4>>&
       const Eigen::Vector3d q = projections[i] * x.homogeneous();
       const Eigen::Vector2d r = q.head<2>() / q.z() - pixels[i];
       Eigen::Matrix<double, 2, 3> j;
-      j.row(0) = (projections[i].row(0).head<3>() - q.x() / q.z() * projections[i].row(2).head<3>()) / q.z();
-      j.row(1) = (projections[i].row(1).head<3>() - q.y() / q.z() * projections[i].row(2).head<3>()) / q.z();
+      j.row(0) =
+          (projections[i].row(0).head<3>() - q.x() / q.z() * projections[i].row(2).head<3>()) /
+          q.z();
+      j.row(1) =
+          (projections[i].row(1).head<3>() - q.y() / q.z() * projections[i].row(2).head<3>()) /
+          q.z();
       jtj += j.transpose() * j;
       jtr += j.transpose() * r;
     }
@@ -185,7 +198,8 @@ struct TrackWindowResult {
 // Tracks corners from frame `first` through `length` frames with pyramidal
 // KLT (forward-backward checked), triangulates each surviving track with the
 // chain's poses and measures its mean reprojection error.
-TrackWindowResult TrackAndTriangulate(const KittiRawDrive& drive, std::size_t first, std::size_t length) {
+TrackWindowResult TrackAndTriangulate(const KittiRawDrive& drive, std::size_t first,
+                                      std::size_t length) {
   std::vector<cv::Mat> images;
   std::vector<Eigen::Matrix<double, 3, 4>> projections;
   for (std::size_t k = first; k < first + length; ++k) {
@@ -203,8 +217,10 @@ TrackWindowResult TrackAndTriangulate(const KittiRawDrive& drive, std::size_t fi
     std::vector<cv::Point2f> next, back;
     std::vector<unsigned char> status, back_status;
     std::vector<float> error;
-    cv::calcOpticalFlowPyrLK(images[f - 1], images[f], current, next, status, error, cv::Size(21, 21), 4, criteria);
-    cv::calcOpticalFlowPyrLK(images[f], images[f - 1], next, back, back_status, error, cv::Size(21, 21), 4, criteria);
+    cv::calcOpticalFlowPyrLK(images[f - 1], images[f], current, next, status, error,
+                             cv::Size(21, 21), 4, criteria);
+    cv::calcOpticalFlowPyrLK(images[f], images[f - 1], next, back, back_status, error,
+                             cv::Size(21, 21), 4, criteria);
     for (std::size_t i = 0; i < current.size(); ++i) {
       const bool ok = status[i] && back_status[i] && cv::norm(back[i] - current[i]) < 0.3 &&
                       next[i].x >= 0 && next[i].y >= 0 && next[i].x < images[f].cols &&
@@ -236,7 +252,8 @@ TrackWindowResult TrackAndTriangulate(const KittiRawDrive& drive, std::size_t fi
       sum_static += sum / static_cast<double>(length);
     }
   }
-  result.mean_error_px = sum_static / static_cast<double>(std::max<std::size_t>(result.static_tracks, 1));
+  result.mean_error_px =
+      sum_static / static_cast<double>(std::max<std::size_t>(result.static_tracks, 1));
   return result;
 }
 
@@ -251,9 +268,10 @@ TEST(KittiSample, KltTrackOverTenFramesReprojectsWithinOnePixel) {
   constexpr std::size_t kLength = 10;
   for (std::size_t first = 0; first + kLength <= drive.NumFrames(); first += kLength) {
     const TrackWindowResult r = TrackAndTriangulate(drive, first, kLength);
-    std::printf("KLT frames %2zu-%2zu: %zu tracks, %zu static (%.1f%%), mean reprojection error %.3f px\n",
-                first, first + kLength - 1, r.tracks, r.static_tracks,
-                100.0 * r.static_tracks / std::max<std::size_t>(r.tracks, 1), r.mean_error_px);
+    std::printf(
+        "KLT frames %2zu-%2zu: %zu tracks, %zu static (%.1f%%), mean reprojection error %.3f px\n",
+        first, first + kLength - 1, r.tracks, r.static_tracks,
+        100.0 * r.static_tracks / std::max<std::size_t>(r.tracks, 1), r.mean_error_px);
     RecordProperty("klt_mean_px_from_" + std::to_string(first), std::to_string(r.mean_error_px));
     ASSERT_GT(r.tracks, 100U);
     EXPECT_GE(r.static_tracks * 10, r.tracks * 8);
