@@ -44,6 +44,8 @@ function(edgecarve_add_executable)
   cmake_parse_arguments(ARG "INSTALL" "NAME" "SRCS;LINK" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SRCS})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LINK})
+  # Every program lands in <build>/bin, where scripts and tests find it.
+  set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
   edgecarve_target_defaults(${ARG_NAME})
   if(ARG_INSTALL)
     install(TARGETS ${ARG_NAME} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

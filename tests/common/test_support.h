@@ -32,7 +32,7 @@ std::filesystem::path DataRoot();
 // The KITTI raw drive 2011_09_26_drive_0009_sync, or nullopt when absent.
 std::optional<std::filesystem::path> KittiSampleDrive();
 
-// A program built in this tree, e.g. BuiltProgram("edgecarve-sim").
+// A program built in this tree (<build>/bin), e.g. BuiltProgram("edgecarve-sim").
 std::filesystem::path BuiltProgram(const std::string& name);
 
 // Runs a shell command, returns its exit status (or -1), with stdout+stderr

@@ -1,0 +1,3 @@
+# tests of tools/: one folder per program.
+add_subdirectory(eval)
+add_subdirectory(sim)
