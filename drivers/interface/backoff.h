@@ -36,8 +36,8 @@ class Backoff {
   TimestampNs DueAt() const { return due_; }
   // A failed attempt at `now` pushes the next one further out.
   void Failed(TimestampNs now) {
-    delay_ = std::min<DurationNs>(options_.max_ns,
-                                  static_cast<DurationNs>(static_cast<double>(delay_) * options_.factor));
+    delay_ = std::min<DurationNs>(
+        options_.max_ns, static_cast<DurationNs>(static_cast<double>(delay_) * options_.factor));
     due_ = now + delay_;
   }
   DurationNs CurrentDelay() const { return delay_; }

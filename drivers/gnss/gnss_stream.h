@@ -1,0 +1,102 @@
+// Sources of GNSS fixes: NMEA 0183 from a serial port (or a pty / log
+// file), and gpsd's JSON stream over TCP or a Unix socket.
+//
+// Threading: a stream is owned by one thread (the pose source's).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "drivers/gnss/gnss_fix.h"
+#include "drivers/gnss/line_reader.h"
+#include "drivers/gnss/nmea.h"
+#include "drivers/interface/camera_source.h"
+
+namespace edgecarve {
+
+class GnssFixStream {
+ public:
+  virtual ~GnssFixStream() = default;
+  virtual std::string Name() const = 0;
+  // Empty on success, else the reason (device and errno text).
+  virtual std::string Open() = 0;
+  virtual void Close() = 0;
+  // kOk with *fix; kTimeout; kEndOfStream (log file done); kLost (device
+  // gone: Close(), then Open() again with back-off).
+  virtual ReadStatus Next(GnssFix* fix, DurationNs timeout_ns) = 0;
+  // Descriptor to poll for readability, -1 when closed.
+  virtual int PollFd() const = 0;
+  // Corrupt or unusable input skipped so far.
+  virtual std::uint64_t BadInput() const = 0;
+};
+
+struct NmeaSerialOptions {
+  std::string device;  // "/dev/ttyUSB0", a pty, or a log file of sentences
+  int baud = 115200;   // 4800..921600; ignored for non-tty devices
+  NmeaOptions nmea;
+
+  std::string Check() const;
+};
+
+class NmeaSerialStream final : public GnssFixStream {
+ public:
+  explicit NmeaSerialStream(const NmeaSerialOptions& options);
+  ~NmeaSerialStream() override;
+
+  std::string Name() const override { return "nmea:" + options_.device; }
+  std::string Open() override;
+  void Close() override;
+  ReadStatus Next(GnssFix* fix, DurationNs timeout_ns) override;
+  int PollFd() const override { return fd_; }
+  std::uint64_t BadInput() const override {
+    return assembler_.Counters().bad_sentences + reader_.OverlongLines();
+  }
+  const NmeaCounters& Counters() const { return assembler_.Counters(); }
+
+ private:
+  NmeaSerialOptions options_;
+  int fd_ = -1;
+  bool is_tty_ = false;
+  FdLineReader reader_{-1, 256};
+  NmeaFixAssembler assembler_;
+  std::uint64_t line_no_ = 0;
+};
+
+struct GpsdOptions {
+  std::string host = "127.0.0.1";  // TCP host (numeric address), used when unix_socket is empty
+  int port = 2947;
+  std::string unix_socket;  // e.g. "/run/gpsd.sock"-style JSON socket; overrides host
+  std::string device;       // gpsd device path to watch; empty = all
+  // Horizontal sigma when TPV carries no "eph", by mapped fix quality, m.
+  NmeaOptions quality_sigmas;
+
+  std::string Check() const;
+};
+
+class GpsdStream final : public GnssFixStream {
+ public:
+  explicit GpsdStream(const GpsdOptions& options);
+  ~GpsdStream() override;
+
+  std::string Name() const override;
+  std::string Open() override;
+  void Close() override;
+  ReadStatus Next(GnssFix* fix, DurationNs timeout_ns) override;
+  int PollFd() const override { return fd_; }
+  std::uint64_t BadInput() const override { return bad_ + reader_.OverlongLines(); }
+
+ private:
+  GpsdOptions options_;
+  int fd_ = -1;
+  FdLineReader reader_{-1, 64 * 1024};
+  std::uint64_t bad_ = 0;
+};
+
+// Parses one gpsd JSON report; returns true with *fix for a TPV with a 2D/3D
+// fix, false for other classes and no-fix TPVs. Throws InputError for
+// malformed JSON or a TPV with bad fields.
+bool ParseGpsdReport(const std::string& line, const std::string& where, const NmeaOptions& sigmas,
+                     GnssFix* fix);
+
+}  // namespace edgecarve

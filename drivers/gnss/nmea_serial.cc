@@ -1,0 +1,115 @@
+#include <fcntl.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <cerrno>
+
+#include "core/common/error.h"
+#include "core/common/log.h"
+#include "drivers/gnss/gnss_stream.h"
+
+namespace edgecarve {
+namespace {
+
+speed_t BaudConstant(int baud) {
+  switch (baud) {
+    case 4800:
+      return B4800;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 921600:
+      return B921600;
+    default:
+      return B0;
+  }
+}
+
+}  // namespace
+
+std::string NmeaSerialOptions::Check() const {
+  if (device.empty()) return "nmea: device is empty";
+  if (BaudConstant(baud) == B0) return "nmea: unsupported baud rate " + std::to_string(baud);
+  return nmea.Check();
+}
+
+NmeaSerialStream::NmeaSerialStream(const NmeaSerialOptions& options)
+    : options_(options), assembler_(options.nmea) {}
+
+NmeaSerialStream::~NmeaSerialStream() { Close(); }
+
+std::string NmeaSerialStream::Open() {
+  Close();
+  fd_ = ::open(options_.device.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd_ < 0) return options_.device + ": open: " + ErrnoText(errno);
+  is_tty_ = isatty(fd_) == 1;
+  if (is_tty_) {
+    // Raw 8N1 at the configured rate: no echo, no line editing, no CR/LF
+    // translation; CLOCAL so a missing DCD line does not block reads.
+    termios t{};
+    if (tcgetattr(fd_, &t) != 0) {
+      const std::string err = options_.device + ": tcgetattr: " + ErrnoText(errno);
+      Close();
+      return err;
+    }
+    cfmakeraw(&t);
+    t.c_cflag |= CLOCAL | CREAD;
+    t.c_cflag &= ~static_cast<tcflag_t>(CSTOPB | PARENB | CRTSCTS);
+    t.c_cc[VMIN] = 0;
+    t.c_cc[VTIME] = 0;
+    cfsetispeed(&t, BaudConstant(options_.baud));
+    cfsetospeed(&t, BaudConstant(options_.baud));
+    if (tcsetattr(fd_, TCSANOW, &t) != 0) {
+      const std::string err = options_.device + ": tcsetattr: " + ErrnoText(errno);
+      Close();
+      return err;
+    }
+    tcflush(fd_, TCIFLUSH);  // drop the stale half-line buffered before we opened
+  }
+  reader_.Reset(fd_);
+  return {};
+}
+
+void NmeaSerialStream::Close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  reader_.Reset(-1);
+}
+
+ReadStatus NmeaSerialStream::Next(GnssFix* fix, DurationNs timeout_ns) {
+  if (fd_ < 0) return ReadStatus::kLost;
+  const TimestampNs deadline = MonotonicNowNs() + timeout_ns;
+  std::string line;
+  for (;;) {
+    const ReadStatus st =
+        reader_.ReadLine(&line, std::max<DurationNs>(0, deadline - MonotonicNowNs()));
+    if (st == ReadStatus::kLost) {
+      EC_LOG(kError, "gnss") << options_.device << ": read: " << ErrnoText(reader_.LastErrno());
+      return st;
+    }
+    if (st == ReadStatus::kEndOfStream && is_tty_) {
+      // A serial device never ends: EOF means the other side hung up.
+      EC_LOG(kError, "gnss") << options_.device << ": device hung up";
+      return ReadStatus::kLost;
+    }
+    if (st != ReadStatus::kOk) return st;
+    ++line_no_;
+    if (auto f = assembler_.AddLine(line, options_.device + ":" + std::to_string(line_no_))) {
+      *fix = *f;
+      return ReadStatus::kOk;
+    }
+  }
+}
+
+}  // namespace edgecarve
