@@ -1,0 +1,166 @@
+#include "core/frontend/edge_point_frontend.h"
+
+#include <opencv2/video/tracking.hpp>
+
+#include <stdexcept>
+#include <string>
+
+#include "core/common/error.h"
+#include "core/frontend/frontend_impl.h"
+
+namespace edgecarve {
+
+FrontendStats& FrontendStats::operator+=(const FrontendStats& o) {
+  frames += o.frames;
+  keyframes += o.keyframes;
+  tracks_in += o.tracks_in;
+  tracked += o.tracked;
+  lost_klt += o.lost_klt;
+  rejected_forward_backward += o.rejected_forward_backward;
+  rejected_epipolar += o.rejected_epipolar;
+  ended_small_motion += o.ended_small_motion;
+  ended_max_length += o.ended_max_length;
+  discarded_short += o.discarded_short;
+  extracted += o.extracted;
+  rejected_near_track += o.rejected_near_track;
+  rejected_edge_along_epipolar += o.rejected_edge_along_epipolar;
+  new_tracks += o.new_tracks;
+  estimated += o.estimated;
+  rejected_non_finite += o.rejected_non_finite;
+  rejected_degenerate += o.rejected_degenerate;
+  rejected_small_angle += o.rejected_small_angle;
+  rejected_behind_camera += o.rejected_behind_camera;
+  rejected_too_far += o.rejected_too_far;
+  rejected_reprojection += o.rejected_reprojection;
+  rejected_uncertain += o.rejected_uncertain;
+  accepted += o.accepted;
+  cut_tracks_budget += o.cut_tracks_budget;
+  cut_new_points_budget += o.cut_new_points_budget;
+  cut_new_points_cap += o.cut_new_points_cap;
+  extraction_skipped_budget += o.extraction_skipped_budget;
+  tracks_out += o.tracks_out;
+  return *this;
+}
+
+FrontendTimings& FrontendTimings::operator+=(const FrontendTimings& o) {
+  pyramid_ns += o.pyramid_ns;
+  tracking_ns += o.tracking_ns;
+  filtering_ns += o.filtering_ns;
+  extraction_ns += o.extraction_ns;
+  estimation_ns += o.estimation_ns;
+  total_ns += o.total_ns;
+  return *this;
+}
+
+EdgePointFrontend::EdgePointFrontend(const FrontendOptions& options,
+                                     const PinholeIntrinsics& intrinsics) {
+  if (const std::string reason = options.Check(); !reason.empty()) {
+    throw std::invalid_argument("FrontendOptions: " + reason);
+  }
+  if (const std::string reason = intrinsics.Check(); !reason.empty()) {
+    throw std::invalid_argument("PinholeIntrinsics: " + reason);
+  }
+  impl_ = std::make_unique<Impl>(options, intrinsics);
+}
+
+EdgePointFrontend::~EdgePointFrontend() = default;
+EdgePointFrontend::EdgePointFrontend(EdgePointFrontend&&) noexcept = default;
+EdgePointFrontend& EdgePointFrontend::operator=(EdgePointFrontend&&) noexcept = default;
+
+const FrontendOptions& EdgePointFrontend::Options() const { return impl_->options; }
+const FrontendStats& EdgePointFrontend::Totals() const { return impl_->totals; }
+const FrontendTimings& EdgePointFrontend::TotalTimings() const { return impl_->total_timings; }
+int EdgePointFrontend::ActiveTracks() const { return static_cast<int>(impl_->active.size()); }
+
+void EdgePointFrontend::Impl::Validate(const Frame& frame, const Rigid3d& world_from_camera) const {
+  const std::string where = "frontend frame " + std::to_string(frame.sequence);
+  if (frame.image.width != intrinsics.width || frame.image.height != intrinsics.height ||
+      frame.image.pixels.size() != static_cast<std::size_t>(intrinsics.width) *
+                                       static_cast<std::size_t>(intrinsics.height)) {
+    throw InputError(where, "image is " + std::to_string(frame.image.width) + "x" +
+                                std::to_string(frame.image.height) + ", intrinsics expect " +
+                                std::to_string(intrinsics.width) + "x" +
+                                std::to_string(intrinsics.height));
+  }
+  if (last_sequence && frame.sequence <= *last_sequence) {
+    throw InputError(where,
+                     "sequence not increasing (previous " + std::to_string(*last_sequence) + ")");
+  }
+  if (!IsValidRigid(world_from_camera))
+    throw InputError(where, "pose is not a finite rigid transform");
+}
+
+FrontendResult EdgePointFrontend::ProcessFrame(const Frame& frame, const Rigid3d& world_from_camera,
+                                               DurationNs budget_ns) {
+  Impl& s = *impl_;
+  s.Validate(frame, world_from_camera);
+  const TimestampNs start = MonotonicNowNs();
+  FrontendResult result;
+  result.stats.frames = 1;
+  result.stats.tracks_in = static_cast<int>(s.active.size());
+  s.last_sequence = frame.sequence;
+
+  CameraRecord record;
+  record.camera.id = frame.sequence;
+  record.camera.time_ns = frame.time_ns;
+  record.camera.world_from_camera = world_from_camera;
+  record.camera_from_world = world_from_camera.inverse();
+  s.cameras[frame.sequence] = record;
+
+  std::vector<cv::Mat> pyramid;
+  const cv::Mat image(frame.image.height, frame.image.width, CV_8UC1,
+                      const_cast<std::uint8_t*>(frame.image.data()));
+  const cv::Size window(s.options.klt.window_px, s.options.klt.window_px);
+  // tryReuseInputImage = false: the pyramid outlives the caller's frame.
+  cv::buildOpticalFlowPyramid(image, pyramid, window, s.options.klt.max_level, true,
+                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+  const TimestampNs after_pyramid = MonotonicNowNs();
+  result.timings.pyramid_ns = after_pyramid - start;
+  s.last_pyramid_ns = result.timings.pyramid_ns;
+
+  if (s.previous_camera && !s.active.empty()) {
+    s.TrackActive(pyramid, frame, world_from_camera, budget_ns, &result);
+  }
+
+  const bool keyframe = s.frame_count % static_cast<std::uint64_t>(s.options.keyframe_period) == 0;
+  ++s.frame_count;
+  if (keyframe) {
+    result.stats.keyframes = 1;
+    const TimestampNs before_estimation = MonotonicNowNs();
+    s.EndLongTracks(&result.stats);
+    result.update = s.EstimatePending(&result.stats);
+    result.timings.estimation_ns = MonotonicNowNs() - before_estimation;
+    const TimestampNs before_extraction = MonotonicNowNs();
+    s.ExtractNew(frame, budget_ns, start, &result);
+    result.timings.extraction_ns = MonotonicNowNs() - before_extraction;
+    s.PruneCameras();
+  }
+
+  s.previous_pyramid = std::move(pyramid);
+  s.previous_camera = frame.sequence;
+  s.previous_world_from_camera = world_from_camera;
+  result.stats.tracks_out = static_cast<int>(s.active.size());
+  result.timings.total_ns = MonotonicNowNs() - start;
+  s.totals += result.stats;
+  s.total_timings += result.timings;
+  return result;
+}
+
+MapUpdate EdgePointFrontend::Finish() {
+  Impl& s = *impl_;
+  const TimestampNs start = MonotonicNowNs();
+  FrontendStats stats;
+  std::vector<Track> live = std::move(s.active);
+  s.active.clear();
+  for (Track& track : live) s.EndTrack(std::move(track), &stats);
+  MapUpdate update = s.EstimatePending(&stats);
+  s.PruneCameras();
+  FrontendTimings timings;
+  timings.estimation_ns = MonotonicNowNs() - start;
+  timings.total_ns = timings.estimation_ns;
+  s.totals += stats;
+  s.total_timings += timings;
+  return update;
+}
+
+}  // namespace edgecarve

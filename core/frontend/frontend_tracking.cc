@@ -1,0 +1,188 @@
+// Tracking stage of EdgePointFrontend: budget cap, pyramidal KLT, filters.
+#include <opencv2/video/tracking.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "core/frontend/epipolar.h"
+#include "core/frontend/frontend_impl.h"
+
+namespace edgecarve {
+namespace {
+
+// Midpoint of the shortest segment between two rays; nullopt when they are
+// parallel or meet behind either origin.
+std::optional<Eigen::Vector3d> RayMidpoint(const Eigen::Vector3d& ca, const Eigen::Vector3d& da,
+                                           const Eigen::Vector3d& cb, const Eigen::Vector3d& db) {
+  const Eigen::Vector3d w = ca - cb;
+  const double a = da.dot(da), b = da.dot(db), c = db.dot(db), d = da.dot(w), e = db.dot(w);
+  const double denom = a * c - b * b;
+  if (!(denom > 1e-12 * a * c)) return std::nullopt;
+  const double s = (b * e - c * d) / denom;
+  const double t = (a * e - b * d) / denom;
+  if (!(s > 0.0 && t > 0.0)) return std::nullopt;
+  return Eigen::Vector3d(0.5 * (ca + s * da + cb + t * db));
+}
+
+}  // namespace
+
+Eigen::Vector2f EdgePointFrontend::Impl::PredictPixel(const Track& track,
+                                                      const Rigid3d& camera_from_world) const {
+  const TrackObservation& last = track.observations.back();
+  const CameraRecord& last_camera = cameras.at(last.camera);
+  const Eigen::Vector3d last_ray = last_camera.camera.world_from_camera.linear() *
+                                   intrinsics.Unproject(last.pixel.cast<double>());
+  std::optional<Eigen::Vector2d> predicted;
+  if (track.observations.size() >= 2) {
+    const TrackObservation& before = track.observations[track.observations.size() - 2];
+    const CameraRecord& before_camera = cameras.at(before.camera);
+    const Eigen::Vector3d before_ray = before_camera.camera.world_from_camera.linear() *
+                                       intrinsics.Unproject(before.pixel.cast<double>());
+    const auto point = RayMidpoint(before_camera.camera.world_from_camera.translation(), before_ray,
+                                   last_camera.camera.world_from_camera.translation(), last_ray);
+    if (point) predicted = intrinsics.Project(camera_from_world * *point);
+  }
+  if (!predicted) {
+    // Infinitely far point: only the rotation moves it.
+    predicted = intrinsics.Project(camera_from_world.linear() * last_ray);
+  }
+  if (!predicted || !predicted->allFinite() || !intrinsics.Contains(*predicted)) return last.pixel;
+  return predicted->cast<float>();
+}
+
+int EdgePointFrontend::Impl::TrackBudget(DurationNs budget_ns, DurationNs pyramid_ns) const {
+  int allowed = options.max_active_tracks;
+  if (budget_ns > 0 && tracking_ns_per_track > 0.0) {
+    const double available = static_cast<double>(budget_ns) * options.budget_tracking_share -
+                             static_cast<double>(pyramid_ns);
+    const double by_time = std::floor(std::max(0.0, available) / tracking_ns_per_track);
+    allowed = static_cast<int>(std::min<double>(allowed, by_time));
+  }
+  return allowed;
+}
+
+void EdgePointFrontend::Impl::EndTrack(Track&& track, FrontendStats* stats) {
+  if (static_cast<int>(track.observations.size()) >= options.filters.min_track_length) {
+    ended.push_back(std::move(track));
+  } else {
+    ++stats->discarded_short;
+  }
+}
+
+void EdgePointFrontend::Impl::EndLongTracks(FrontendStats* stats) {
+  const int max_length = options.filters.max_track_length;
+  if (max_length <= 0) return;
+  std::vector<Track> keep;
+  keep.reserve(active.size());
+  for (Track& track : active) {
+    if (static_cast<int>(track.observations.size()) >= max_length) {
+      ++stats->ended_max_length;
+      EndTrack(std::move(track), stats);
+    } else {
+      keep.push_back(std::move(track));
+    }
+  }
+  active = std::move(keep);
+}
+
+void EdgePointFrontend::Impl::TrackActive(const std::vector<cv::Mat>& pyramid, const Frame& frame,
+                                          const Rigid3d& world_from_camera, DurationNs budget_ns,
+                                          FrontendResult* result) {
+  FrontendStats& stats = result->stats;
+  // Budget: active is in creation order, so the youngest tracks are cut.
+  const int allowed = TrackBudget(budget_ns, result->timings.pyramid_ns);
+  if (static_cast<int>(active.size()) > allowed) {
+    for (std::size_t i = static_cast<std::size_t>(allowed); i < active.size(); ++i) {
+      ++stats.cut_tracks_budget;
+      EndTrack(std::move(active[i]), &stats);
+    }
+    active.resize(static_cast<std::size_t>(allowed));
+  }
+  if (active.empty()) return;
+
+  const TimestampNs start = MonotonicNowNs();
+  std::vector<cv::Point2f> previous_points;
+  previous_points.reserve(active.size());
+  for (const Track& track : active) {
+    const Eigen::Vector2f& p = track.observations.back().pixel;
+    previous_points.emplace_back(p.x(), p.y());
+  }
+  const KltOptions& klt = options.klt;
+  const cv::Size window(klt.window_px, klt.window_px);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                  klt.max_iterations, klt.epsilon_px);
+  std::vector<cv::Point2f> points;
+  int flags = 0;
+  if (klt.predict_from_poses) {
+    const Rigid3d camera_from_world = world_from_camera.inverse();
+    points.reserve(active.size());
+    for (const Track& track : active) {
+      const Eigen::Vector2f p = PredictPixel(track, camera_from_world);
+      points.emplace_back(p.x(), p.y());
+    }
+    flags = cv::OPTFLOW_USE_INITIAL_FLOW;
+  }
+  std::vector<std::uint8_t> status;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(previous_pyramid, pyramid, previous_points, points, status, error,
+                           window, klt.max_level, criteria, flags, klt.min_eigen_threshold);
+  std::vector<cv::Point2f> back_points;
+  std::vector<std::uint8_t> back_status;
+  if (klt.forward_backward_check) {
+    back_points = previous_points;
+    cv::calcOpticalFlowPyrLK(pyramid, previous_pyramid, points, back_points, back_status, error,
+                             window, klt.max_level, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
+                             klt.min_eigen_threshold);
+  }
+  const TimestampNs after_klt = MonotonicNowNs();
+  result->timings.tracking_ns = after_klt - start;
+  tracking_ns_per_track =
+      static_cast<double>(result->timings.tracking_ns) / static_cast<double>(active.size());
+
+  const TrackFilterOptions& f = options.filters;
+  const bool epipolar_defined =
+      (world_from_camera.translation() - previous_world_from_camera.translation()).norm() >=
+      f.min_epipolar_baseline_m;
+  const Eigen::Matrix3d fundamental =
+      FundamentalFromPoses(intrinsics, previous_world_from_camera, world_from_camera);
+  const double max_x = intrinsics.width - 1.0 - f.border_px;
+  const double max_y = intrinsics.height - 1.0 - f.border_px;
+  std::vector<Track> keep;
+  keep.reserve(active.size());
+  for (std::size_t i = 0; i < active.size(); ++i) {
+    const Eigen::Vector2d before(previous_points[i].x, previous_points[i].y);
+    const Eigen::Vector2d after(points[i].x, points[i].y);
+    bool ok = true;
+    if (status[i] == 0 || !after.allFinite() || after.x() < f.border_px ||
+        after.y() < f.border_px || after.x() > max_x || after.y() > max_y) {
+      ++stats.lost_klt;
+      ok = false;
+    } else if (klt.forward_backward_check &&
+               (back_status[i] == 0 || std::hypot(back_points[i].x - previous_points[i].x,
+                                                  back_points[i].y - previous_points[i].y) >
+                                           klt.forward_backward_max_px)) {
+      ++stats.rejected_forward_backward;
+      ok = false;
+    } else if (epipolar_defined &&
+               !(EpipolarDistance(fundamental, before, after) <= f.max_epipolar_distance_px)) {
+      ++stats.rejected_epipolar;
+      ok = false;
+    } else if ((after - before).norm() < f.min_displacement_px) {
+      ++stats.ended_small_motion;
+      ok = false;
+    }
+    if (ok) {
+      ++stats.tracked;
+      active[i].observations.push_back({frame.sequence, after.cast<float>()});
+      keep.push_back(std::move(active[i]));
+    } else {
+      EndTrack(std::move(active[i]), &stats);
+    }
+  }
+  active = std::move(keep);
+  result->timings.filtering_ns = MonotonicNowNs() - after_klt;
+}
+
+}  // namespace edgecarve

@@ -1,0 +1,46 @@
+#include "core/frontend/frontend_options.h"
+
+#include <gtest/gtest.h>
+
+namespace edgecarve {
+namespace {
+
+TEST(FrontendOptionsTest, DefaultsAreValidAndFollowThePaper) {
+  const FrontendOptions options;
+  EXPECT_EQ(options.Check(), "");
+  EXPECT_EQ(options.keyframe_period, 5);
+  EXPECT_EQ(options.edge_points.chain_step_px, 10);
+  EXPECT_EQ(options.filters.max_epipolar_distance_px, 20.0);
+  EXPECT_EQ(options.filters.min_displacement_px, 5.0);
+  EXPECT_EQ(options.filters.min_track_length, options.keyframe_period);
+  EXPECT_EQ(options.estimation.max_iterations, 50);
+  EXPECT_EQ(options.estimation.max_mean_reprojection_px, 2.0);
+  EXPECT_EQ(options.estimation.max_range_m, 40.0);
+}
+
+TEST(FrontendOptionsTest, InvalidFieldsAreNamed) {
+  FrontendOptions options;
+  options.edge_points.blur_kernel_px = 4;
+  EXPECT_NE(options.Check().find("edge_points.blur_kernel_px"), std::string::npos);
+  options = FrontendOptions();
+  options.klt.window_px = 20;
+  EXPECT_NE(options.Check().find("klt.window_px"), std::string::npos);
+  options = FrontendOptions();
+  options.filters.min_track_length = 1;
+  EXPECT_NE(options.Check().find("filters.min_track_length"), std::string::npos);
+  options = FrontendOptions();
+  options.filters.max_track_length = 3;
+  EXPECT_NE(options.Check().find("max_track_length"), std::string::npos);
+  options = FrontendOptions();
+  options.estimation.min_depth_m = 50.0;
+  EXPECT_NE(options.Check().find("estimation.min_depth_m"), std::string::npos);
+  options = FrontendOptions();
+  options.num_threads = 0;
+  EXPECT_NE(options.Check().find("num_threads"), std::string::npos);
+  options = FrontendOptions();
+  options.corners.fast_threshold = 0;
+  EXPECT_NE(options.Check().find("corners.fast_threshold"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace edgecarve
