@@ -37,6 +37,8 @@ struct PlyMetadata {
 
 // Writes the mesh (faces omitted when `mesh.triangles` is empty and
 // `points_only` is true). Throws InputError naming `where` on stream failure.
+// points_only writes no face element whatever the mesh holds; a triangle
+// index out of range throws std::invalid_argument.
 void WritePly(const TriangleMesh& mesh, const PlyMetadata& metadata, std::ostream& out,
               bool points_only = false);
 

@@ -1,0 +1,209 @@
+#include "tools/eval/outputs.h"
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/common/error.h"
+
+namespace edgecarve::eval {
+namespace {
+
+constexpr int kMaxMapPixels = 4000;  // longest side of the top-down map
+constexpr int kMarginPixels = 20;
+constexpr int kBarHeightPixels = 50;
+
+nlohmann::json StatsJson(const ErrorStats& stats) {
+  return {{"count", stats.count}, {"mean_m", stats.mean}, {"median_m", stats.median},
+          {"rmse_m", stats.rmse}, {"p90_m", stats.p90},   {"max_m", stats.max}};
+}
+
+std::string StatsText(const ErrorStats& s) {
+  std::ostringstream out;
+  out.precision(3);
+  out << std::fixed << "mean " << s.mean << " m, median " << s.median << " m, RMSE " << s.rmse
+      << " m, p90 " << s.p90 << " m, max " << s.max << " m (" << s.count << " points)";
+  return out.str();
+}
+
+const cv::Mat& TurboTable() {
+  static const cv::Mat table = [] {
+    cv::Mat ramp(1, 256, CV_8UC1);
+    for (int i = 0; i < 256; ++i) ramp.at<std::uint8_t>(0, i) = static_cast<std::uint8_t>(i);
+    cv::Mat colored;
+    cv::applyColorMap(ramp, colored, cv::COLORMAP_TURBO);
+    return colored;
+  }();
+  return table;
+}
+
+}  // namespace
+
+std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalResult& r) {
+  std::ostringstream out;
+  out.precision(3);
+  out << std::fixed;
+  out << "edgecarve-eval: " << info.mesh << "\n";
+  out << "  drive        " << info.drive << ", frames " << info.first_frame << ":"
+      << info.last_frame << " (" << gt.views.size() << " frames)\n";
+  out << "  ground truth "
+      << (gt.source == "gt_mesh" ? "exact surface " + info.gt_mesh : std::string("Velodyne scans"))
+      << ": " << gt.points.size() << " points (" << info.gt_raw_points << " before " << info.voxel_m
+      << " m voxels), range <= " << info.max_range_m << " m\n";
+  out << "  mesh         " << r.topology.triangles << " triangles, " << r.mesh_area_m2 << " m^2, "
+      << r.mesh_samples << " samples (" << r.mesh_samples_in_view << " in view";
+  if (r.reverse_cropped) out << ", " << r.mesh_samples_reverse << " observed by the sensor";
+  out << ")\n";
+  out << "  gt -> mesh   " << StatsText(r.gt_to_mesh) << "\n";
+  out << "  mesh -> gt   " << StatsText(r.mesh_to_gt) << " against " << r.reverse_reference << "\n";
+  out << "  F-score      " << r.fscore << " at " << r.threshold_m << " m (precision " << r.precision
+      << ", recall " << r.recall << ")\n";
+  out << "  topology     " << r.topology.Summary() << "\n";
+  if (r.artifacts) {
+    out << "  artifacts    " << r.artifacts->artifacts << " critical artifacts ("
+        << r.artifacts->artifacts_on_path << " on the camera path), "
+        << r.artifacts->free_space_area_m2 << " m^2 of mesh in observed free space\n";
+  }
+  for (const std::string& note : info.notes) out << "  note         " << note << "\n";
+  out << "  time         " << info.seconds << " s\n";
+  return out.str();
+}
+
+std::string JsonLine(const RunInfo& info, const GroundTruth& gt, const EvalResult& r) {
+  const TopologyReport& t = r.topology;
+  nlohmann::json json = {
+      {"class", "EVAL"},
+      {"drive", info.drive},
+      {"mesh", info.mesh},
+      {"ground_truth", gt.source},
+      {"gt_mesh", info.gt_mesh},
+      {"frames",
+       {{"first", info.first_frame}, {"last", info.last_frame}, {"count", gt.views.size()}}},
+      {"gt_points", gt.points.size()},
+      {"gt_raw_points", info.gt_raw_points},
+      {"voxel_m", info.voxel_m},
+      {"max_range_m", info.max_range_m},
+      {"gt_to_mesh", StatsJson(r.gt_to_mesh)},
+      {"mesh_to_gt", StatsJson(r.mesh_to_gt)},
+      {"reverse_reference", r.reverse_reference},
+      {"threshold_m", r.threshold_m},
+      {"precision", r.precision},
+      {"recall", r.recall},
+      {"fscore", r.fscore},
+      {"mesh_area_m2", r.mesh_area_m2},
+      {"mesh_samples", r.mesh_samples},
+      {"mesh_samples_in_view", r.mesh_samples_in_view},
+      {"mesh_samples_reverse", r.mesh_samples_reverse},
+      {"reverse_cropped", r.reverse_cropped},
+      {"topology",
+       {{"vertices", t.vertices},
+        {"triangles", t.triangles},
+        {"components", t.components},
+        {"boundary_edges", t.boundary_edges},
+        {"non_manifold_edges", t.non_manifold_edges},
+        {"non_manifold_vertices", t.non_manifold_vertices},
+        {"inconsistent_edges", t.inconsistent_edges},
+        {"degenerate_triangles", t.degenerate_triangles},
+        {"invalid_indices", t.invalid_indices},
+        {"unreferenced_vertices", t.unreferenced_vertices},
+        {"manifold", t.IsManifold()},
+        {"oriented_manifold", t.IsOrientedManifold()}}},
+      {"artifacts", r.artifacts
+                        ? nlohmann::json{{"count", r.artifacts->artifacts},
+                                         {"on_camera_path", r.artifacts->artifacts_on_path},
+                                         {"free_space_samples", r.artifacts->free_space_samples},
+                                         {"free_space_area_m2", r.artifacts->free_space_area_m2},
+                                         {"areas_m2", r.artifacts->artifact_areas_m2}}
+                        : nlohmann::json()},
+      {"notes", info.notes},
+      {"seconds", info.seconds},
+  };
+  return json.dump();
+}
+
+std::array<std::uint8_t, 3> ErrorColor(double error_m, double color_max_m) {
+  const double t = color_max_m > 0.0 ? std::clamp(error_m / color_max_m, 0.0, 1.0) : 1.0;
+  const auto index = static_cast<int>(std::lround(t * 255.0));
+  const cv::Vec3b bgr = TurboTable().at<cv::Vec3b>(0, index);
+  return {bgr[2], bgr[1], bgr[0]};
+}
+
+void WriteErrorCloud(const GroundTruth& gt, const std::vector<double>& errors, double color_max_m,
+                     const PlyMetadata& metadata, const std::filesystem::path& path) {
+  PlyPointCloud cloud;
+  cloud.points = gt.points;
+  cloud.scalars.emplace_back("error_m", std::vector<float>());
+  cloud.scalars.back().second.reserve(errors.size());
+  cloud.colors.reserve(errors.size());
+  for (const double e : errors) {
+    cloud.scalars.back().second.push_back(static_cast<float>(e));
+    cloud.colors.push_back(ErrorColor(e, color_max_m));
+  }
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError(path.string(), "cannot create: " + ErrnoText(errno));
+  WritePlyPointCloud(cloud, metadata, out);
+}
+
+void WriteTopDownErrorMap(const GroundTruth& gt, const std::vector<double>& errors,
+                          double color_max_m, double metres_per_pixel,
+                          const std::filesystem::path& path) {
+  Eigen::AlignedBox2d box;
+  for (const Eigen::Vector3d& p : gt.points) box.extend(p.head<2>());
+  for (const CameraView& view : gt.views)
+    box.extend(view.world_from_camera.translation().head<2>());
+  const Eigen::Vector2d size = box.sizes();
+  double scale = metres_per_pixel;
+  if (size.maxCoeff() / scale > kMaxMapPixels) scale = size.maxCoeff() / kMaxMapPixels;
+  const int width = static_cast<int>(std::ceil(size.x() / scale)) + 1 + 2 * kMarginPixels;
+  const int map_height = static_cast<int>(std::ceil(size.y() / scale)) + 1 + 2 * kMarginPixels;
+  const int height = map_height + kBarHeightPixels;
+  cv::Mat picture(height, std::max(width, 320), CV_8UC3, cv::Scalar(40, 40, 40));
+  cv::Mat worst(map_height, picture.cols, CV_64FC1, cv::Scalar(-1.0));
+  auto to_pixel = [&](const Eigen::Vector3d& p) {
+    return cv::Point(
+        kMarginPixels + static_cast<int>(std::lround((p.x() - box.min().x()) / scale)),
+        kMarginPixels + static_cast<int>(std::lround((box.max().y() - p.y()) / scale)));
+  };
+  for (std::size_t i = 0; i < gt.points.size(); ++i) {
+    const cv::Point pixel = to_pixel(gt.points[i]);
+    double& cell = worst.at<double>(pixel.y, pixel.x);
+    if (errors[i] > cell) cell = errors[i];
+  }
+  for (int v = 0; v < worst.rows; ++v) {
+    for (int u = 0; u < worst.cols; ++u) {
+      const double e = worst.at<double>(v, u);
+      if (e < 0.0) continue;
+      const auto rgb = ErrorColor(e, color_max_m);
+      picture.at<cv::Vec3b>(v, u) = cv::Vec3b(rgb[2], rgb[1], rgb[0]);
+    }
+  }
+  for (std::size_t k = 1; k < gt.views.size(); ++k) {
+    cv::line(picture, to_pixel(gt.views[k - 1].world_from_camera.translation()),
+             to_pixel(gt.views[k].world_from_camera.translation()), cv::Scalar(255, 255, 255), 1,
+             cv::LINE_AA);
+  }
+  // Colour bar with its scale.
+  const int bar_left = kMarginPixels;
+  const int bar_width = std::min(picture.cols - 2 * kMarginPixels, 256);
+  const int bar_top = map_height + 8;
+  for (int x = 0; x < bar_width; ++x) {
+    const auto rgb = ErrorColor(color_max_m * x / std::max(bar_width - 1, 1), color_max_m);
+    cv::line(picture, cv::Point(bar_left + x, bar_top), cv::Point(bar_left + x, bar_top + 12),
+             cv::Scalar(rgb[2], rgb[1], rgb[0]));
+  }
+  std::ostringstream label;
+  label.precision(2);
+  label << std::fixed << "0 .. " << color_max_m << " m error; " << scale << " m/pixel";
+  cv::putText(picture, label.str(), cv::Point(bar_left, bar_top + 32), cv::FONT_HERSHEY_SIMPLEX,
+              0.45, cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
+  if (!cv::imwrite(path.string(), picture)) throw InputError(path.string(), "cannot write PNG");
+}
+
+}  // namespace edgecarve::eval
