@@ -4,12 +4,13 @@ edgecarve_add_library(NAME edgecarve_daemon
        map_ply.cc chunk_store.cc snapshot_writer.cc core_loop.cc source_threads.cc
        protocol.cc server.cc notifier.cc pipeline.cc daemon.cc daemon_report.cc
   PUBLIC_LINK edgecarve_common edgecarve_mesh edgecarve_frontend edgecarve_carving
-              edgecarve_driver_interface edgecarve_replay yaml-cpp nlohmann_json::nlohmann_json
+              edgecarve_driver_interface edgecarve_replay edgecarve_v4l2 edgecarve_aravis
+              edgecarve_gnss yaml-cpp nlohmann_json::nlohmann_json
               PkgConfig::SYSTEMD Threads::Threads)
 target_compile_definitions(edgecarve_daemon PUBLIC EDGECARVE_VERSION="${PROJECT_VERSION}")
 
 edgecarve_add_executable(NAME edgecarved SRCS main.cc LINK edgecarve_daemon)
-install(TARGETS edgecarved RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+install(TARGETS edgecarved RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR} COMPONENT daemon)
 
 # Units, default configuration and the Debian package (systemd/ has no
 # entry in the top-level list, so it is added from here).

@@ -49,9 +49,6 @@ fs::path BuiltProgram(const std::string& name) {
   const char* binary_dir = std::getenv("EDGECARVE_BINARY_DIR");
   const fs::path root =
       binary_dir != nullptr ? fs::path(binary_dir) : fs::path(EDGECARVE_BINARY_DIR);
-  for (const char* sub : {"bin", "tools", "daemon"}) {
-    if (fs::exists(root / sub / name)) return root / sub / name;
-  }
   return root / "bin" / name;
 }
 

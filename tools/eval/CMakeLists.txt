@@ -3,5 +3,3 @@ edgecarve_add_library(NAME edgecarve_eval
   PUBLIC_LINK edgecarve_mesh edgecarve_replay edgecarve_common
   PRIVATE_LINK opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
 edgecarve_add_executable(NAME edgecarve-eval SRCS eval_main.cc LINK edgecarve_eval INSTALL)
-# Beside the other tools, where tests look for built programs.
-set_target_properties(edgecarve-eval PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tools")

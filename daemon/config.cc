@@ -1,0 +1,336 @@
+#include "daemon/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <type_traits>
+#include <vector>
+
+#include "core/common/error.h"
+#include "daemon/config_schema.h"
+
+namespace edgecarve {
+namespace {
+
+struct ParseContext {
+  std::string source;
+  bool report = true;  // false while re-parsing to locate a failed Check()
+  std::vector<std::string> errors;
+
+  void Error(const YAML::Mark& mark, const std::string& key_path, const std::string& reason) {
+    if (!report) return;
+    std::string where = source;
+    if (mark.line >= 0) {
+      where += ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+    }
+    errors.push_back(where + ": " + (key_path.empty() ? "" : key_path + ": ") + reason);
+  }
+};
+
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+const char* TypeName(bool*) { return "a boolean (true/false)"; }
+const char* TypeName(int*) { return "an integer"; }
+const char* TypeName(std::int64_t*) { return "an integer"; }
+const char* TypeName(std::uint64_t*) { return "a non-negative integer"; }
+const char* TypeName(double*) { return "a number"; }
+
+template <typename S>
+void ParseSection(const YAML::Node& node, const std::string& prefix, S& options,
+                  ParseContext& context);
+
+// Fills one options struct from a YAML mapping.
+class ParseVisitor {
+ public:
+  ParseVisitor(const YAML::Node& map, std::string prefix, ParseContext& context)
+      : prefix_(std::move(prefix)), context_(context) {
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      if (!it->first.IsScalar()) {
+        context_.Error(it->first.Mark(), prefix_, "keys must be plain names");
+        continue;
+      }
+      if (entries_.count(key) != 0) {
+        context_.Error(it->first.Mark(), prefix_ + key, "duplicate key");
+        continue;
+      }
+      entries_.emplace(key, Entry{it->first, it->second});
+      order_.push_back(key);
+    }
+  }
+
+  template <typename T>
+  void Field(const char* key, T& value) {
+    const YAML::Node* node = Find(key);
+    if (node == nullptr) return;
+    if (!node->IsScalar()) {
+      context_.Error(node->Mark(), prefix_ + key, std::string("expected ") + TypeName(&value));
+      return;
+    }
+    try {
+      if (std::is_unsigned_v<T> && !std::is_same_v<T, bool> && !node->Scalar().empty() &&
+          node->Scalar()[0] == '-') {
+        throw YAML::Exception(node->Mark(), "negative");
+      }
+      value = node->as<T>();
+    } catch (const YAML::Exception&) {
+      context_.Error(
+          node->Mark(), prefix_ + key,
+          std::string("expected ") + TypeName(&value) + ", got '" + node->Scalar() + "'");
+    }
+  }
+
+  void Field(const char* key, std::string& value) {
+    const YAML::Node* node = Find(key);
+    if (node == nullptr) return;
+    if (node->IsNull()) {
+      value.clear();
+    } else if (node->IsScalar()) {
+      value = node->Scalar();
+    } else {
+      context_.Error(node->Mark(), prefix_ + key, "expected a string");
+    }
+  }
+
+  void Field(const char* key, std::vector<double>& value) {
+    const YAML::Node* node = Find(key);
+    if (node == nullptr) return;
+    if (!node->IsSequence()) {
+      context_.Error(node->Mark(), prefix_ + key, "expected a list of numbers, e.g. [0, 0, 0]");
+      return;
+    }
+    std::vector<double> parsed;
+    for (const auto& item : *node) {
+      try {
+        if (!item.IsScalar()) throw YAML::Exception(item.Mark(), "not a scalar");
+        parsed.push_back(item.as<double>());
+      } catch (const YAML::Exception&) {
+        context_.Error(item.Mark(), prefix_ + key, "expected a number in the list");
+        return;
+      }
+    }
+    value = std::move(parsed);
+  }
+
+  template <typename E>
+  void Enum(const char* key, E& value, const EnumNames<E>& names) {
+    const YAML::Node* node = Find(key);
+    if (node == nullptr) return;
+    std::string allowed;
+    for (const auto& [name, item] : names) {
+      if (node->IsScalar() && node->Scalar() == name) {
+        value = item;
+        return;
+      }
+      allowed += (allowed.empty() ? "" : ", ") + std::string(name);
+    }
+    context_.Error(
+        node->Mark(), prefix_ + key,
+        "expected one of " + allowed + (node->IsScalar() ? ", got '" + node->Scalar() + "'" : ""));
+  }
+
+  template <typename S>
+  void Section(const char* key, S& sub) {
+    const YAML::Node* node = Find(key);
+    if (node == nullptr) return;
+    if (node->IsNull()) return;  // "section:" with nothing under it keeps the defaults
+    if (!node->IsMap()) {
+      context_.Error(node->Mark(), prefix_ + key, "expected a mapping of keys");
+      return;
+    }
+    ParseSection(*node, prefix_ + key + ".", sub, context_);
+  }
+
+  // Reports the keys the schema does not know, with the closest known one.
+  void ReportUnknown() const {
+    for (const auto& key : order_) {
+      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
+      std::string reason = "unknown key";
+      std::size_t best = 3;
+      for (const auto& candidate : known_) {
+        const std::size_t d = EditDistance(key, candidate);
+        if (d < best) {
+          best = d;
+          reason = "unknown key (did you mean '" + candidate + "'?)";
+        }
+      }
+      context_.Error(entries_.at(key).key.Mark(), prefix_ + key, reason);
+    }
+  }
+
+  const std::vector<std::string>& KeysInFileOrder() const { return order_; }
+  YAML::Mark KeyMark(const std::string& key) const { return entries_.at(key).key.Mark(); }
+
+ private:
+  struct Entry {
+    YAML::Node key;
+    YAML::Node value;
+  };
+
+  const YAML::Node* Find(const char* key) {
+    known_.emplace_back(key);
+    auto it = entries_.find(key);
+    return it == entries_.end() ? nullptr : &it->second.value;
+  }
+
+  std::string prefix_;
+  ParseContext& context_;
+  std::map<std::string, Entry> entries_;
+  std::vector<std::string> order_;
+  std::vector<std::string> known_;
+};
+
+// Driver option sections are validated by their parent (only the selected
+// driver's options must be valid), not on their own.
+template <typename S>
+constexpr bool kCheckedBySection = true;
+template <>
+constexpr bool kCheckedBySection<V4l2Options> = false;
+template <>
+constexpr bool kCheckedBySection<AravisOptions> = false;
+template <>
+constexpr bool kCheckedBySection<GpsdOptions> = false;
+template <>
+constexpr bool kCheckedBySection<NmeaSerialOptions> = false;
+
+template <typename S>
+void ParseSection(const YAML::Node& node, const std::string& prefix, S& options,
+                  ParseContext& context) {
+  const std::size_t errors_before = context.errors.size();
+  ParseVisitor visitor(node, prefix, context);
+  VisitOptions(visitor, options);
+  visitor.ReportUnknown();
+  if (!context.report || context.errors.size() != errors_before) return;
+  if constexpr (!kCheckedBySection<S>) return;
+  const std::string reason = options.Check();
+  if (reason.empty()) return;
+  // Find the key that causes it: the first one whose removal changes the
+  // verdict, trying first the key the reason starts with (for cross-field
+  // rules, the one the rule is about). Falls back to the section itself.
+  std::vector<std::string> keys = visitor.KeysInFileOrder();
+  std::stable_partition(keys.begin(), keys.end(), [&](const std::string& key) {
+    return reason.rfind(key + " ", 0) == 0 || reason.rfind(key + ".", 0) == 0;
+  });
+  for (const auto& key : keys) {
+    YAML::Node without = YAML::Clone(node);
+    without.remove(key);
+    S fresh{};
+    ParseContext silent{context.source, false, {}};
+    ParseSection(without, prefix, fresh, silent);
+    if (fresh.Check() != reason) {
+      context.Error(visitor.KeyMark(key), prefix + key, reason);
+      return;
+    }
+  }
+  const std::string section = prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1);
+  context.Error(node.Mark(), section, reason);
+}
+
+std::string FormatNumber(double value) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.12g", value);
+  return text;
+}
+
+// Writes every key of the schema with its current value.
+class EmitVisitor {
+ public:
+  explicit EmitVisitor(YAML::Emitter& out) : out_(out) {}
+
+  void Field(const char* key, bool& value) { out_ << YAML::Key << key << YAML::Value << value; }
+  void Field(const char* key, int& value) { out_ << YAML::Key << key << YAML::Value << value; }
+  void Field(const char* key, std::int64_t& value) {
+    out_ << YAML::Key << key << YAML::Value << value;
+  }
+  void Field(const char* key, std::uint64_t& value) {
+    out_ << YAML::Key << key << YAML::Value << value;
+  }
+  void Field(const char* key, double& value) {
+    out_ << YAML::Key << key << YAML::Value << FormatNumber(value);
+  }
+  void Field(const char* key, std::string& value) {
+    out_ << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << value;
+  }
+  void Field(const char* key, std::vector<double>& value) {
+    out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (double v : value) out_ << FormatNumber(v);
+    out_ << YAML::EndSeq;
+  }
+  template <typename E>
+  void Enum(const char* key, E& value, const EnumNames<E>& names) {
+    for (const auto& [name, item] : names) {
+      if (item == value) out_ << YAML::Key << key << YAML::Value << name;
+    }
+  }
+  template <typename S>
+  void Section(const char* key, S& sub) {
+    out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    VisitOptions(*this, sub);
+    out_ << YAML::EndMap;
+  }
+
+ private:
+  YAML::Emitter& out_;
+};
+
+}  // namespace
+
+DaemonOptions ParseConfig(const std::string& yaml_text, const std::string& source_name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(FileLine(source_name, e.mark.line + 1), "YAML syntax error: " + e.msg);
+  }
+  DaemonOptions options;
+  if (root.IsNull()) return options;  // an empty file means all defaults
+  ParseContext context{source_name, true, {}};
+  if (!root.IsMap()) {
+    context.Error(root.Mark(), "", "the configuration must be a mapping of sections");
+  } else {
+    ParseSection(root, "", options, context);
+  }
+  if (!context.errors.empty()) {
+    std::string message;
+    for (const auto& error : context.errors) message += (message.empty() ? "" : "\n") + error;
+    throw InputError("", message);
+  }
+  return options;
+}
+
+DaemonOptions LoadConfigFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), "cannot read configuration file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseConfig(text.str(), path.string());
+}
+
+std::string EffectiveConfigYaml(const DaemonOptions& options) {
+  DaemonOptions copy = options;
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  EmitVisitor visitor(out);
+  VisitOptions(visitor, copy);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace edgecarve

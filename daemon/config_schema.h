@@ -1,0 +1,268 @@
+// The YAML schema: one list of keys per options struct, walked by a visitor.
+//
+// The same walk parses (config.cc), prints the effective configuration and
+// locates the key behind a failed Check(), so a field added here is parsed,
+// logged and validated without further code. Keys are the field names.
+#pragma once
+
+#include <initializer_list>
+#include <utility>
+
+#include "core/carving/carver_options.h"
+#include "core/frontend/frontend_options.h"
+#include "daemon/options.h"
+
+namespace edgecarve {
+
+template <typename E>
+using EnumNames = std::initializer_list<std::pair<const char*, E>>;
+
+inline constexpr EnumNames<ConfigLogLevel> kLogLevelNames = {{"debug", ConfigLogLevel::kDebug},
+                                                             {"info", ConfigLogLevel::kInfo},
+                                                             {"warning", ConfigLogLevel::kWarning},
+                                                             {"error", ConfigLogLevel::kError}};
+inline constexpr EnumNames<ReplayRate> kReplayRateNames = {{"realtime", ReplayRate::kRealtime},
+                                                           {"max", ReplayRate::kMax}};
+inline constexpr EnumNames<DetectorKind> kDetectorNames = {
+    {"edge_points", DetectorKind::kEdgePoints},
+    {"harris", DetectorKind::kHarris},
+    {"fast", DetectorKind::kFast}};
+
+template <typename V>
+void VisitOptions(V& v, LogOptions& o) {
+  v.Enum("level", o.level, kLogLevelNames);
+  v.Field("progress_period_s", o.progress_period_s);
+}
+
+template <typename V>
+void VisitOptions(V& v, ServerOptions& o) {
+  v.Field("enabled", o.enabled);
+  v.Field("socket_path", o.socket_path);
+  v.Field("socket_group", o.socket_group);
+  v.Field("max_clients", o.max_clients);
+  v.Field("max_request_bytes", o.max_request_bytes);
+  v.Field("max_output_bytes", o.max_output_bytes);
+  v.Field("max_mesh_bytes", o.max_mesh_bytes);
+}
+
+template <typename V>
+void VisitOptions(V& v, SnapshotOptions& o) {
+  v.Field("period_s", o.period_s);
+  v.Field("keep", o.keep);
+  v.Field("final_snapshot", o.final_snapshot);
+  v.Field("view_period_s", o.view_period_s);
+}
+
+template <typename V>
+void VisitOptions(V& v, ExtrinsicOptions& o) {
+  v.Field("from_source", o.from_source);
+  v.Field("translation_m", o.translation_m);
+  v.Field("rpy_deg", o.rpy_deg);
+}
+
+template <typename V>
+void VisitOptions(V& v, ReplayOptions& o) {
+  v.Field("path", o.path);
+  v.Enum("rate", o.rate, kReplayRateNames);
+  v.Field("camera_index", o.camera_index);
+}
+
+inline constexpr EnumNames<CameraDriver> kCameraDriverNames = {{"none", CameraDriver::kNone},
+                                                               {"v4l2", CameraDriver::kV4l2},
+                                                               {"aravis", CameraDriver::kAravis}};
+inline constexpr EnumNames<GnssDriver> kGnssDriverNames = {
+    {"none", GnssDriver::kNone}, {"gpsd", GnssDriver::kGpsd}, {"nmea", GnssDriver::kNmea}};
+
+template <typename V>
+void VisitOptions(V& v, V4l2Options& o) {
+  v.Field("device", o.device);
+  v.Field("width", o.width);
+  v.Field("height", o.height);
+  v.Field("frame_rate_hz", o.frame_rate_hz);
+  v.Field("accept_other_size", o.accept_other_size);
+  v.Field("buffer_count", o.buffer_count);
+}
+
+template <typename V>
+void VisitOptions(V& v, AravisOptions& o) {
+  v.Field("camera", o.camera);
+  v.Field("width", o.width);
+  v.Field("height", o.height);
+  v.Field("offset_x", o.offset_x);
+  v.Field("offset_y", o.offset_y);
+  v.Field("frame_rate_hz", o.frame_rate_hz);
+  v.Field("exposure_us", o.exposure_us);
+  v.Field("gain_db", o.gain_db);
+  v.Field("buffer_count", o.buffer_count);
+  v.Field("packet_socket", o.packet_socket);
+  v.Field("socket_buffer_bytes", o.socket_buffer_bytes);
+}
+
+template <typename V>
+void VisitOptions(V& v, LiveCameraOptions& o) {
+  v.Enum("driver", o.driver, kCameraDriverNames);
+  v.Field("fx", o.fx);
+  v.Field("fy", o.fy);
+  v.Field("cx", o.cx);
+  v.Field("cy", o.cy);
+  v.Section("v4l2", o.v4l2);
+  v.Section("aravis", o.aravis);
+}
+
+template <typename V>
+void VisitOptions(V& v, GpsdOptions& o) {
+  v.Field("host", o.host);
+  v.Field("port", o.port);
+  v.Field("unix_socket", o.unix_socket);
+  v.Field("device", o.device);
+}
+
+template <typename V>
+void VisitOptions(V& v, NmeaSerialOptions& o) {
+  v.Field("device", o.device);
+  v.Field("baud", o.baud);
+}
+
+template <typename V>
+void VisitOptions(V& v, LiveGnssOptions& o) {
+  v.Enum("driver", o.driver, kGnssDriverNames);
+  v.Field("origin", o.origin);
+  v.Field("min_speed_for_course_mps", o.min_speed_for_course_mps);
+  v.Section("gpsd", o.gpsd);
+  v.Section("nmea", o.nmea);
+}
+
+template <typename V>
+void VisitOptions(V& v, SourceOptions& o) {
+  v.Section("replay", o.replay);
+  v.Section("camera", o.camera);
+  v.Section("gnss", o.gnss);
+  v.Section("vehicle_from_camera", o.vehicle_from_camera);
+  v.Field("frame_queue", o.frame_queue);
+  v.Field("max_frame_lag", o.max_frame_lag);
+  v.Field("pose_queue", o.pose_queue);
+  v.Field("pose_wait_ms", o.pose_wait_ms);
+  v.Field("max_pose_gap_ms", o.max_pose_gap_ms);
+  v.Field("read_timeout_ms", o.read_timeout_ms);
+}
+
+template <typename V>
+void VisitOptions(V& v, BudgetOptions& o) {
+  v.Field("frame_budget_ms", o.frame_budget_ms);
+  v.Field("degrade_after", o.degrade_after);
+  v.Field("recover_after", o.recover_after);
+  v.Field("max_level", o.max_level);
+}
+
+template <typename V>
+void VisitOptions(V& v, DebugOptions& o) {
+  v.Field("stall_core_after_frames", o.stall_core_after_frames);
+}
+
+template <typename V>
+void VisitOptions(V& v, EdgePointOptions& o) {
+  v.Field("blur_kernel_px", o.blur_kernel_px);
+  v.Field("blur_sigma_px", o.blur_sigma_px);
+  v.Field("canny_high", o.canny_high);
+  v.Field("canny_low_ratio", o.canny_low_ratio);
+  v.Field("chain_step_px", o.chain_step_px);
+  v.Field("min_chain_length_px", o.min_chain_length_px);
+}
+
+template <typename V>
+void VisitOptions(V& v, CornerOptions& o) {
+  v.Field("max_corners", o.max_corners);
+  v.Field("harris_quality", o.harris_quality);
+  v.Field("harris_min_distance_px", o.harris_min_distance_px);
+  v.Field("harris_block_size_px", o.harris_block_size_px);
+  v.Field("harris_k", o.harris_k);
+  v.Field("fast_threshold", o.fast_threshold);
+}
+
+template <typename V>
+void VisitOptions(V& v, KltOptions& o) {
+  v.Field("window_px", o.window_px);
+  v.Field("max_level", o.max_level);
+  v.Field("max_iterations", o.max_iterations);
+  v.Field("epsilon_px", o.epsilon_px);
+  v.Field("min_eigen_threshold", o.min_eigen_threshold);
+  v.Field("predict_from_poses", o.predict_from_poses);
+  v.Field("forward_backward_check", o.forward_backward_check);
+  v.Field("forward_backward_max_px", o.forward_backward_max_px);
+}
+
+template <typename V>
+void VisitOptions(V& v, TrackFilterOptions& o) {
+  v.Field("max_epipolar_distance_px", o.max_epipolar_distance_px);
+  v.Field("min_displacement_px", o.min_displacement_px);
+  v.Field("min_track_length", o.min_track_length);
+  v.Field("max_track_length", o.max_track_length);
+  v.Field("min_epipolar_baseline_m", o.min_epipolar_baseline_m);
+  v.Field("min_edge_epipolar_angle_deg", o.min_edge_epipolar_angle_deg);
+  v.Field("min_track_spacing_px", o.min_track_spacing_px);
+  v.Field("border_px", o.border_px);
+}
+
+template <typename V>
+void VisitOptions(V& v, EstimationOptions& o) {
+  v.Field("max_iterations", o.max_iterations);
+  v.Field("convergence_step_m", o.convergence_step_m);
+  v.Field("max_mean_reprojection_px", o.max_mean_reprojection_px);
+  v.Field("max_range_m", o.max_range_m);
+  v.Field("min_depth_m", o.min_depth_m);
+  v.Field("min_triangulation_angle_deg", o.min_triangulation_angle_deg);
+  v.Field("min_baseline_m", o.min_baseline_m);
+  v.Field("pixel_sigma_px", o.pixel_sigma_px);
+  v.Field("max_position_sigma_m", o.max_position_sigma_m);
+}
+
+template <typename V>
+void VisitOptions(V& v, FrontendOptions& o) {
+  v.Enum("detector", o.detector, kDetectorNames);
+  v.Field("keyframe_period", o.keyframe_period);
+  v.Section("edge_points", o.edge_points);
+  v.Section("corners", o.corners);
+  v.Section("klt", o.klt);
+  v.Section("filters", o.filters);
+  v.Section("estimation", o.estimation);
+  v.Field("max_active_tracks", o.max_active_tracks);
+  v.Field("num_threads", o.num_threads);
+  v.Field("budget_tracking_share", o.budget_tracking_share);
+}
+
+template <typename V>
+void VisitOptions(V& v, CarverOptions& o) {
+  v.Field("w1", o.w1);
+  v.Field("w2", o.w2);
+  v.Field("w3", o.w3);
+  v.Field("inverse_cone_enabled", o.inverse_cone_enabled);
+  v.Field("free_vote_threshold", o.free_vote_threshold);
+  v.Field("require_traversal", o.require_traversal);
+  v.Field("steiner_step_m", o.steiner_step_m);
+  v.Field("steiner_radius_m", o.steiner_radius_m);
+  v.Field("max_ray_length_m", o.max_ray_length_m);
+  v.Field("shrink_rings", o.shrink_rings);
+  v.Field("max_shrink_rings", o.max_shrink_rings);
+  v.Field("retirement_enabled", o.retirement_enabled);
+  v.Field("retire_distance_m", o.retire_distance_m);
+  v.Field("retire_bucket_m", o.retire_bucket_m);
+  v.Field("max_points", o.max_points);
+  v.Field("max_cells", o.max_cells);
+  v.Field("exclude_steiner_triangles", o.exclude_steiner_triangles);
+  v.Field("artifact_angle_deg", o.artifact_angle_deg);
+}
+
+template <typename V>
+void VisitOptions(V& v, DaemonOptions& o) {
+  v.Field("state_dir", o.state_dir);
+  v.Section("log", o.log);
+  v.Section("server", o.server);
+  v.Section("snapshots", o.snapshots);
+  v.Section("sources", o.sources);
+  v.Section("budget", o.budget);
+  v.Section("debug", o.debug);
+  v.Section("frontend", o.frontend);
+  v.Section("carving", o.carving);
+}
+
+}  // namespace edgecarve

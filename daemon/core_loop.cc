@@ -1,0 +1,234 @@
+#include "daemon/core_loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "core/common/error.h"
+#include "core/common/log.h"
+
+namespace edgecarve {
+namespace {
+
+constexpr DurationNs kIdleWaitNs = 50 * kNanosPerMilli;      // loop cadence without frames
+constexpr DurationNs kPoseWaitSliceNs = 5 * kNanosPerMilli;  // re-check period while waiting
+
+}  // namespace
+
+CoreLoop::CoreLoop(const DaemonOptions& options, CoreInputs inputs, MapBuilder* builder,
+                   ChunkStore* chunks)
+    : options_(options), inputs_(std::move(inputs)), builder_(builder), chunks_(chunks) {
+  const auto gap = static_cast<DurationNs>(options_.sources.max_pose_gap_ms * kNanosPerMilli);
+  tracks_.assign(inputs_.poses.size(), PoseTrack(gap));
+  auto view = std::make_shared<MapView>();
+  view->live = std::make_shared<const TriangleMesh>();
+  view->origin = inputs_.origin;
+  view->frame = inputs_.frame_convention;
+  view_ = view;
+}
+
+CoreLoop::~CoreLoop() {
+  RequestStop();
+  Join();
+}
+
+void CoreLoop::Start() {
+  thread_ = std::thread([this] { Run(); });
+}
+
+void CoreLoop::RequestStop() { stop_.store(true, std::memory_order_release); }
+
+void CoreLoop::Join() {
+  if (thread_.joinable()) thread_.join();
+}
+
+std::shared_ptr<const MapView> CoreLoop::View() const {
+  std::lock_guard<std::mutex> lock(view_mutex_);
+  return view_;
+}
+
+void CoreLoop::Run() {
+  while (!stop_.load(std::memory_order_acquire)) {
+    const std::int64_t stall_after = options_.debug.stall_core_after_frames;
+    if (stall_after > 0 && counters_.frames_taken.load(std::memory_order_relaxed) >=
+                               static_cast<std::uint64_t>(stall_after)) {
+      // Test hook: no progress (no heartbeat), but still stoppable.
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      continue;
+    }
+    counters_.heartbeat.fetch_add(1, std::memory_order_relaxed);
+    const Frame* frame = inputs_.frames->Take(kIdleWaitNs);
+    if (frame == nullptr) {
+      if (inputs_.frames->Drained()) break;
+      MaybePublish();
+      continue;
+    }
+    counters_.frames_taken.fetch_add(1, std::memory_order_relaxed);
+    ProcessOne(*frame);
+    inputs_.frames->Release();
+  }
+  // End of input or stop: the rest of the work goes into the map.
+  try {
+    builder_->Finish();
+  } catch (const std::exception& e) {
+    EC_LOG(kError, "core") << "finishing the map failed: " << e.what();
+  }
+  UpdateCounts();
+  Publish();
+  counters_.finished.store(true, std::memory_order_release);
+}
+
+bool CoreLoop::LookupPose(TimestampNs t, Rigid3d* world_from_camera) {
+  const TimestampNs start = MonotonicNowNs();
+  const auto wait_ns = static_cast<DurationNs>(options_.sources.pose_wait_ms * kNanosPerMilli);
+  while (true) {
+    bool waiting_helps = false;
+    for (std::size_t i = 0; i < tracks_.size(); ++i) {
+      PoseQueue& queue = *inputs_.poses[i];
+      tracks_[i].FeedUntil(queue, t);
+      Rigid3d world_from_vehicle;
+      const PoseLookup result = tracks_[i].Lookup(t, &world_from_vehicle);
+      if (result == PoseLookup::kOk) {
+        *world_from_camera = world_from_vehicle * inputs_.vehicle_from_camera;
+        counters_.pose_wait.Add(MonotonicNowNs() - start);
+        return true;
+      }
+      // Only a source that may still deliver a later sample is worth waiting for.
+      if (result == PoseLookup::kNeedLater && !(queue.Closed() && queue.Depth() == 0)) {
+        waiting_helps = true;
+      }
+    }
+    const DurationNs waited = MonotonicNowNs() - start;
+    if (!waiting_helps || stop_.load(std::memory_order_acquire) ||
+        (!inputs_.lossless && waited >= wait_ns)) {
+      break;
+    }
+    const DurationNs slice =
+        inputs_.lossless ? kPoseWaitSliceNs : std::min(kPoseWaitSliceNs, wait_ns - waited);
+    WakeSignal& signal = inputs_.poses.front()->DataSignal();
+    signal.WaitFor(signal.Sequence(), slice);
+    counters_.heartbeat.fetch_add(1, std::memory_order_relaxed);
+  }
+  counters_.pose_wait.Add(MonotonicNowNs() - start);
+  return false;
+}
+
+void CoreLoop::ProcessOne(const Frame& frame) {
+  const TimestampNs start = MonotonicNowNs();
+  Rigid3d world_from_camera;
+  const bool have_pose = LookupPose(frame.time_ns, &world_from_camera);
+  std::uint64_t rejected = 0;
+  for (auto& track : tracks_) {
+    track.TrimBefore(frame.time_ns);
+    rejected += track.Rejected();
+  }
+  counters_.poses_rejected.store(rejected, std::memory_order_relaxed);
+  if (!have_pose) {
+    counters_.frames_no_pose.fetch_add(1, std::memory_order_relaxed);
+    EC_LOG(kDebug, "core") << "frame " << frame.sequence << " dropped: no pose at its time";
+    return;
+  }
+
+  // Budget: configured, else the camera period (smoothed over frames).
+  if (previous_frame_time_ != 0 && frame.time_ns > previous_frame_time_) {
+    const double period = static_cast<double>(frame.time_ns - previous_frame_time_);
+    period_estimate_ns_ =
+        period_estimate_ns_ == 0.0 ? period : 0.9 * period_estimate_ns_ + 0.1 * period;
+  }
+  previous_frame_time_ = frame.time_ns;
+  DurationNs budget_ns = 0;
+  if (!inputs_.lossless) {
+    budget_ns = options_.budget.frame_budget_ms > 0
+                    ? static_cast<DurationNs>(options_.budget.frame_budget_ms * kNanosPerMilli)
+                    : static_cast<DurationNs>(period_estimate_ns_);
+  }
+  counters_.budget_ns.store(budget_ns, std::memory_order_relaxed);
+
+  FrameWork work;
+  try {
+    work = builder_->ProcessFrame(frame, world_from_camera, budget_ns, level_);
+  } catch (const InputError& e) {
+    counters_.frames_rejected.fetch_add(1, std::memory_order_relaxed);
+    EC_LOG(kWarning, "core") << "frame " << frame.sequence << " rejected: " << e.what();
+    return;
+  }
+  counters_.frames_processed.fetch_add(1, std::memory_order_relaxed);
+  if (counters_.first_frame_time_ns.load(std::memory_order_relaxed) == 0) {
+    counters_.first_frame_time_ns.store(frame.time_ns, std::memory_order_relaxed);
+  }
+  counters_.last_frame_time_ns.store(frame.time_ns, std::memory_order_relaxed);
+  if (work.keyframe) counters_.keyframes.fetch_add(1, std::memory_order_relaxed);
+  counters_.frontend.Add(work.frontend_ns);
+  counters_.backend.Add(work.backend_ns);
+  counters_.deferred_updates.store(work.deferred_updates, std::memory_order_relaxed);
+  UpdateCounts();
+
+  MaybePublish();
+  const DurationNs elapsed = MonotonicNowNs() - start;
+  counters_.frame_total.Add(elapsed);
+
+  // Degradation steps: see docs/DAEMON.md ("Budget").
+  if (budget_ns > 0) {
+    if (elapsed > budget_ns) {
+      counters_.budget_overruns.fetch_add(1, std::memory_order_relaxed);
+      within_in_a_row_ = 0;
+      if (++overruns_in_a_row_ >= options_.budget.degrade_after &&
+          level_ < options_.budget.max_level) {
+        ++level_;
+        overruns_in_a_row_ = 0;
+        EC_LOG(kInfo, "core") << "over budget: degradation level " << level_;
+      }
+    } else {
+      overruns_in_a_row_ = 0;
+      if (++within_in_a_row_ >= options_.budget.recover_after && level_ > 0) {
+        --level_;
+        within_in_a_row_ = 0;
+        EC_LOG(kInfo, "core") << "within budget: degradation level " << level_;
+      }
+    }
+    counters_.degrade_level.store(level_, std::memory_order_relaxed);
+  }
+}
+
+void CoreLoop::UpdateCounts() {
+  const MapCounts counts = builder_->Counts();
+  counters_.points.store(counts.points, std::memory_order_relaxed);
+  counters_.cells.store(counts.cells, std::memory_order_relaxed);
+  counters_.live_triangles.store(counts.live_triangles, std::memory_order_relaxed);
+  counters_.active_tracks.store(counts.active_tracks, std::memory_order_relaxed);
+  counters_.points_total.store(counts.points_total, std::memory_order_relaxed);
+}
+
+void CoreLoop::MaybePublish() {
+  const bool requested = view_requested_.load(std::memory_order_relaxed);
+  const bool changed =
+      counters_.frames_processed.load(std::memory_order_relaxed) != published_frames_;
+  const bool due = MonotonicNowNs() - last_publish_ns_ >
+                   static_cast<DurationNs>(options_.snapshots.view_period_s * kNanosPerSecond);
+  if (requested || (changed && due)) Publish();
+}
+
+void CoreLoop::Publish() {
+  const TimestampNs start = MonotonicNowNs();
+  view_requested_.store(false, std::memory_order_relaxed);
+  auto view = std::make_shared<MapView>();
+  view->live = builder_->LiveMesh();
+  if (!view->live) view->live = std::make_shared<const TriangleMesh>();
+  if (chunks_ != nullptr) view->retired = chunks_->Chunks();
+  view->origin = inputs_.origin;
+  view->frame = inputs_.frame_convention;
+  view->time_ns = counters_.last_frame_time_ns.load(std::memory_order_relaxed);
+  view->frames = counters_.frames_processed.load(std::memory_order_relaxed);
+  view->version = ++version_;
+  published_frames_ = view->frames;
+  {
+    std::lock_guard<std::mutex> lock(view_mutex_);
+    view_ = std::move(view);
+  }
+  last_publish_ns_ = MonotonicNowNs();
+  counters_.views_published.fetch_add(1, std::memory_order_relaxed);
+  counters_.publish.Add(last_publish_ns_ - start);
+}
+
+}  // namespace edgecarve

@@ -1,0 +1,332 @@
+#include "daemon/daemon.h"
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/signalfd.h>
+#include <unistd.h>
+
+#include <cmath>
+
+#include "core/common/error.h"
+#include "core/common/log.h"
+#include "daemon/config.h"
+#include "daemon/daemon_impl.h"
+#include "daemon/pipeline.h"
+
+namespace edgecarve {
+namespace {
+
+constexpr int kMainTickMs = 50;  // main loop cadence (watchdog, progress, --once)
+
+LogLevel ToLogLevel(ConfigLogLevel level) {
+  switch (level) {
+    case ConfigLogLevel::kDebug:
+      return LogLevel::kDebug;
+    case ConfigLogLevel::kInfo:
+      return LogLevel::kInfo;
+    case ConfigLogLevel::kWarning:
+      return LogLevel::kWarning;
+    case ConfigLogLevel::kError:
+      return LogLevel::kError;
+  }
+  return LogLevel::kInfo;
+}
+
+Rigid3d ExtrinsicFromOptions(const ExtrinsicOptions& o) {
+  constexpr double kDegToRad = M_PI / 180.0;
+  Rigid3d t = Rigid3d::Identity();
+  t.linear() = RotationFromRollPitchYaw(o.rpy_deg[0] * kDegToRad, o.rpy_deg[1] * kDegToRad,
+                                        o.rpy_deg[2] * kDegToRad);
+  t.translation() = Eigen::Vector3d(o.translation_m[0], o.translation_m[1], o.translation_m[2]);
+  return t;
+}
+
+}  // namespace
+
+DaemonImpl::DaemonImpl(const DaemonOptions& options, const DaemonRunOptions& run)
+    : options_(options), run_(run), start_ns_(MonotonicNowNs()) {}
+
+DaemonImpl::~DaemonImpl() {
+  if (signal_fd_ >= 0) close(signal_fd_);
+}
+
+std::shared_ptr<const MapView> DaemonImpl::View() const { return core_->View(); }
+
+std::uint64_t DaemonImpl::SnapshotSequence() const {
+  const SnapshotStats stats = snapshots_->Stats();
+  return stats.last ? stats.last->sequence : 0;
+}
+
+void DaemonImpl::RequestSnapshot() {
+  core_->RequestView();
+  snapshots_->Request();
+}
+
+void DaemonImpl::Setup() {
+  SetLogThreshold(ToLogLevel(options_.log.level));
+  {
+    const std::string effective = EffectiveConfigYaml(options_);
+    EC_LOG(kInfo, "config") << "effective configuration"
+                            << (run_.config_path.empty() ? "" : " (" + run_.config_path + ")")
+                            << ":";
+    std::size_t start = 0;
+    while (start < effective.size()) {
+      const std::size_t end = effective.find('\n', start);
+      EC_LOG(kInfo, "config") << "  " << effective.substr(start, end - start);
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+  }
+  // Sources: a replay, else the live camera and GNSS.
+  const ReplayOptions& replay = options_.sources.replay;
+  const bool live = replay.path.empty();
+  const bool lossless = !live && replay.rate == ReplayRate::kMax;
+  Rigid3d vehicle_from_camera = ExtrinsicFromOptions(options_.sources.vehicle_from_camera);
+  GeoOrigin origin;
+  std::string frame_convention = "enu";
+  std::optional<PinholeIntrinsics> intrinsics;
+  if (live) {
+    OpenLiveSources();
+    if (options_.sources.vehicle_from_camera.from_source) {
+      throw InputError("sources.vehicle_from_camera",
+                       "live sources need from_source: false with translation_m and rpy_deg");
+    }
+    const auto& o = options_.sources.gnss.origin;
+    origin = GeoOrigin{o[0], o[1], o[2], true};
+    intrinsics = options_.sources.camera.Intrinsics();
+    source_label_ = camera_->Name();
+  } else {
+    dataset_ = std::shared_ptr<ReplayDataset>(OpenReplayDataset(replay.path));
+    frames_total_ = dataset_->NumFrames();
+    EC_LOG(kInfo, "replay") << "replaying " << ToString(dataset_->Layout()) << " "
+                            << dataset_->Path().string() << ": " << frames_total_ << " frames, "
+                            << dataset_->VehiclePoses().size() << " poses, rate "
+                            << ReplayRateName(replay.rate);
+    TimestampNs first = frames_total_ > 0 ? dataset_->FrameTime(0) : 0;
+    if (!dataset_->VehiclePoses().empty()) {
+      first = std::min(first, dataset_->VehiclePoses().front().time_ns);
+    }
+    auto clock = std::make_shared<ReplayClock>(replay.rate, first);
+    camera_ = std::make_unique<ReplayCameraSource>(dataset_, clock);
+    pose_sources_.push_back(std::make_unique<ReplayPoseSource>(dataset_, clock));
+    if (options_.sources.vehicle_from_camera.from_source) {
+      vehicle_from_camera = dataset_->VehicleFromCamera();
+    }
+    origin = dataset_->Origin();
+    frame_convention = dataset_->FrameConvention();
+    intrinsics = dataset_->Intrinsics();
+    source_label_ = dataset_->Path().string();
+  }
+  for (auto step : {&CameraSource::Open, &CameraSource::Configure, &CameraSource::Start}) {
+    const std::string error = ((*camera_).*step)();
+    if (!error.empty()) throw InputError(camera_->Name(), error);
+  }
+  for (auto& source : pose_sources_) {
+    const std::string error = source->Start();
+    if (!error.empty()) throw InputError(source->Name(), error);
+  }
+  if (camera_->Intrinsics()) intrinsics = camera_->Intrinsics();
+
+  // Queues and the core.
+  frame_queue_ = std::make_unique<FrameQueue>(options_.sources.frame_queue,
+                                              options_.sources.max_frame_lag, lossless);
+  CoreInputs inputs;
+  inputs.frames = frame_queue_.get();
+  for (std::size_t i = 0; i < pose_sources_.size(); ++i) {
+    pose_queues_.push_back(std::make_unique<PoseQueue>(options_.sources.pose_queue, lossless));
+    inputs.poses.push_back(pose_queues_.back().get());
+  }
+  inputs.vehicle_from_camera = vehicle_from_camera;
+  inputs.origin = origin;
+  inputs.frame_convention = frame_convention;
+  inputs.lossless = lossless;
+
+  const std::filesystem::path state_dir = options_.state_dir;
+  chunks_ = std::make_unique<ChunkStore>(state_dir / "retired");
+  sink_ = std::make_unique<ChunkStoreSink>(chunks_.get());
+  builder_ = std::make_unique<EdgecarvePipeline>(options_.frontend, options_.carving, *intrinsics,
+                                                 sink_.get());
+  core_ = std::make_unique<CoreLoop>(options_, std::move(inputs), builder_.get(), chunks_.get());
+  snapshots_ = std::make_unique<SnapshotWriter>(state_dir, options_.snapshots, chunks_.get(),
+                                                [this] { return core_->View(); });
+  if (options_.server.enabled) {
+    server_ = std::make_unique<Server>(options_.server, this);
+    server_->Open();
+    EC_LOG(kInfo, "server") << (server_->Activated() ? "serving the socket passed by systemd"
+                                                     : "serving " + options_.server.socket_path);
+    snapshots_->SetListener([this](const SnapshotEvent& e) {
+      server_->Broadcast({{"class", "SNAPSHOT"},
+                          {"sequence", e.sequence},
+                          {"path", e.path.string()},
+                          {"time_ns", e.time_ns},
+                          {"frames", e.frames},
+                          {"vertices", e.vertices},
+                          {"triangles", e.triangles},
+                          {"bytes", e.bytes},
+                          {"duration_ms", NanosToMillis(e.duration_ns)}});
+    });
+  }
+}
+
+void DaemonImpl::OpenLiveSources() {
+  const LiveCameraOptions& camera = options_.sources.camera;
+  if (camera.driver == CameraDriver::kV4l2) {
+    camera_ = std::make_unique<V4l2Camera>(camera.v4l2);
+  } else if (camera.driver == CameraDriver::kAravis) {
+    camera_ = std::make_unique<AravisCamera>(camera.aravis);
+  } else {
+    throw InputError("sources",
+                     "no camera source: give --replay PATH, sources.replay.path or "
+                     "sources.camera.driver (v4l2 or aravis)");
+  }
+  const LiveGnssOptions& gnss = options_.sources.gnss;
+  GnssPoseOptions pose_options;
+  pose_options.origin =
+      GeoOrigin{gnss.origin.size() == 3 ? gnss.origin[0] : 0.0,
+                gnss.origin.size() == 3 ? gnss.origin[1] : 0.0,
+                gnss.origin.size() == 3 ? gnss.origin[2] : 0.0, gnss.origin.size() == 3};
+  pose_options.min_speed_for_course_mps = gnss.min_speed_for_course_mps;
+  std::unique_ptr<GnssFixStream> stream;
+  if (gnss.driver == GnssDriver::kGpsd) {
+    stream = std::make_unique<GpsdStream>(gnss.gpsd);
+  } else if (gnss.driver == GnssDriver::kNmea) {
+    stream = std::make_unique<NmeaSerialStream>(gnss.nmea);
+  } else {
+    throw InputError("sources", "no pose source: set sources.gnss.driver (gpsd or nmea)");
+  }
+  pose_sources_.push_back(std::make_unique<GnssPoseSource>(std::move(stream), pose_options));
+  EC_LOG(kInfo, "sources") << "live camera " << camera_->Name() << ", poses "
+                           << pose_sources_.back()->Name();
+}
+
+int DaemonImpl::Run() {
+  // Block the handled signals before any thread exists, so that every thread
+  // inherits the mask and only the signalfd sees them.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
+  sigaddset(&signals, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal_fd_ = signalfd(-1, &signals, SFD_CLOEXEC | SFD_NONBLOCK);
+  tty_ = isatty(STDERR_FILENO) == 1;
+  try {
+    Setup();
+  } catch (const std::exception& e) {
+    EC_LOG(kError, "edgecarved") << e.what();
+    notifier_.Stopping(std::string("failed: ") + e.what());
+    return 1;
+  }
+  const auto timeout = static_cast<DurationNs>(options_.sources.read_timeout_ms * kNanosPerMilli);
+  camera_thread_ = std::make_unique<CameraThread>(camera_.get(), frame_queue_.get(), timeout);
+  for (std::size_t i = 0; i < pose_sources_.size(); ++i) {
+    pose_threads_.push_back(
+        std::make_unique<PoseThread>(pose_sources_[i].get(), pose_queues_[i].get(), timeout));
+  }
+  core_->Start();
+  snapshots_->Start();
+  if (server_) server_->Start();
+  for (auto& t : pose_threads_) t->Start();
+  camera_thread_->Start();
+  state_ = "running";
+  notifier_.Ready("mapping " + source_label_);
+  MainLoop();
+  Shutdown();
+  return 0;
+}
+
+void DaemonImpl::MainLoop() {
+  while (true) {
+    pollfd fd{signal_fd_, POLLIN, 0};
+    poll(&fd, 1, kMainTickMs);
+    signalfd_siginfo info{};
+    bool stop = false;
+    while (read(signal_fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
+      if (info.ssi_signo == SIGTERM || info.ssi_signo == SIGINT) {
+        EC_LOG(kInfo, "edgecarved") << "signal " << info.ssi_signo << ": stopping";
+        stop = true;
+      } else if (info.ssi_signo == SIGHUP) {
+        Reload();
+      }
+    }
+    const TimestampNs now = MonotonicNowNs();
+    notifier_.Tick(core_->Counters().heartbeat.load(), now);
+    if (now - last_status_ns_ > kNanosPerSecond) {
+      notifier_.Status(StatusLine());
+      last_status_ns_ = now;
+    }
+    Progress(false);
+    if (stop) return;
+    if (core_->Counters().finished.load()) {
+      if (state_.load() == std::string("running")) {
+        state_ = "finished";
+        EC_LOG(kInfo, "edgecarved") << "replay finished";
+        snapshots_->Request();
+      }
+      if (run_.once) return;
+    }
+  }
+}
+
+void DaemonImpl::Shutdown() {
+  state_ = "stopping";
+  notifier_.Stopping("stopping: final snapshot");
+  const TimestampNs start = MonotonicNowNs();
+  camera_thread_->RequestStop();
+  for (auto& t : pose_threads_) t->RequestStop();
+  core_->RequestStop();
+  core_->Join();
+  camera_thread_->Join();
+  for (auto& t : pose_threads_) t->Join();
+  std::optional<SnapshotEvent> final_snapshot;
+  if (options_.snapshots.final_snapshot) {
+    final_snapshot = snapshots_->WriteNow();
+  } else {
+    snapshots_->Stop();
+  }
+  if (server_) server_->Stop();
+  Progress(true);
+  EC_LOG(kInfo, "edgecarved") << "stopped in " << NanosToMillis(MonotonicNowNs() - start) << " ms";
+  PrintSummary(final_snapshot);
+}
+
+void DaemonImpl::Reload() {
+  if (run_.config_path.empty()) {
+    EC_LOG(kInfo, "config") << "SIGHUP: no configuration file to reload";
+    return;
+  }
+  try {
+    DaemonOptions fresh = LoadConfigFile(run_.config_path);
+    // Command-line overrides are not in the file; keep them.
+    fresh.state_dir = options_.state_dir;
+    fresh.server.socket_path = options_.server.socket_path;
+    fresh.sources.replay = options_.sources.replay;
+    options_.log = fresh.log;
+    SetLogThreshold(ToLogLevel(options_.log.level));
+    DaemonOptions compare = fresh;
+    compare.log = options_.log;
+    if (EffectiveConfigYaml(compare) != EffectiveConfigYaml(options_)) {
+      EC_LOG(kWarning, "config") << "SIGHUP: applied log settings; other changes need a restart";
+    } else {
+      EC_LOG(kInfo, "config") << "SIGHUP: configuration reloaded";
+    }
+  } catch (const InputError& e) {
+    EC_LOG(kError, "config") << "SIGHUP: keeping the running configuration: " << e.what();
+  }
+}
+
+int RunDaemon(const DaemonOptions& options, const DaemonRunOptions& run) {
+  int status = 0;
+  TimestampNs released = 0;
+  {
+    DaemonImpl daemon(options, run);
+    status = daemon.Run();
+    released = MonotonicNowNs();
+  }
+  EC_LOG(kDebug, "edgecarved") << "released the map in "
+                               << NanosToMillis(MonotonicNowNs() - released) << " ms";
+  return status;
+}
+
+}  // namespace edgecarve

@@ -1,0 +1,76 @@
+// Private state of RunDaemon, shared by daemon.cc (lifecycle) and
+// daemon_report.cc (STATUS/STATS objects, progress, summary).
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "daemon/chunk_store.h"
+#include "daemon/core_loop.h"
+#include "daemon/daemon.h"
+#include "daemon/frame_queue.h"
+#include "daemon/map_builder.h"
+#include "daemon/notifier.h"
+#include "daemon/pose_queue.h"
+#include "daemon/server.h"
+#include "daemon/snapshot_writer.h"
+#include "daemon/source_threads.h"
+#include "drivers/replay/replay_dataset.h"
+
+namespace edgecarve {
+
+class RetiredSurfaceSink;
+
+class DaemonImpl final : public MapQuery {
+ public:
+  DaemonImpl(const DaemonOptions& options, const DaemonRunOptions& run);
+  ~DaemonImpl() override;
+  int Run();
+
+  // MapQuery (server thread).
+  nlohmann::json Status() const override;
+  nlohmann::json Stats() const override;
+  std::shared_ptr<const MapView> View() const override;
+  std::uint64_t SnapshotSequence() const override;
+  void RequestSnapshot() override;
+
+ private:
+  void Setup();
+  void OpenLiveSources();
+  void MainLoop();
+  void Shutdown();
+  void Reload();
+  void Progress(bool final_line);
+  std::string StatusLine() const;
+  void PrintSummary(const std::optional<SnapshotEvent>& final_snapshot);
+
+  DaemonOptions options_;
+  DaemonRunOptions run_;
+  const TimestampNs start_ns_;
+  std::atomic<const char*> state_{"starting"};
+
+  std::shared_ptr<ReplayDataset> dataset_;
+  std::unique_ptr<CameraSource> camera_;
+  std::vector<std::unique_ptr<PoseSource>> pose_sources_;
+  std::unique_ptr<FrameQueue> frame_queue_;
+  std::vector<std::unique_ptr<PoseQueue>> pose_queues_;
+  std::unique_ptr<ChunkStore> chunks_;
+  std::unique_ptr<RetiredSurfaceSink> sink_;
+  std::unique_ptr<MapBuilder> builder_;
+  std::unique_ptr<CoreLoop> core_;
+  std::unique_ptr<SnapshotWriter> snapshots_;
+  std::unique_ptr<Server> server_;
+  std::unique_ptr<CameraThread> camera_thread_;
+  std::vector<std::unique_ptr<PoseThread>> pose_threads_;
+  SystemdNotifier notifier_;
+  int signal_fd_ = -1;
+  bool tty_ = false;
+  TimestampNs last_progress_ns_ = 0;
+  TimestampNs last_status_ns_ = 0;
+  std::uint64_t frames_total_ = 0;  // replay only
+  std::string source_label_;
+};
+
+}  // namespace edgecarve

@@ -1,0 +1,152 @@
+#include "daemon/options.h"
+
+#include <cmath>
+
+namespace edgecarve {
+namespace {
+
+bool Finite(double v) { return std::isfinite(v); }
+
+std::string Prefixed(const char* prefix, const std::string& reason) {
+  return reason.empty() ? reason : std::string(prefix) + reason;
+}
+
+}  // namespace
+
+const char* ReplayRateName(ReplayRate rate) {
+  switch (rate) {
+    case ReplayRate::kRealtime:
+      return "realtime";
+    case ReplayRate::kMax:
+      return "max";
+  }
+  return "unknown";
+}
+
+std::string LogOptions::Check() const {
+  if (!(Finite(progress_period_s) && progress_period_s > 0.0)) {
+    return "progress_period_s must be > 0";
+  }
+  return {};
+}
+
+std::string ServerOptions::Check() const {
+  if (enabled && socket_path.empty()) return "socket_path must not be empty";
+  if (socket_path.size() > 107) return "socket_path longer than 107 bytes (sun_path limit)";
+  if (max_clients < 64 || max_clients > 4096) return "max_clients must be in [64, 4096]";
+  if (max_request_bytes < 64 || max_request_bytes > (1 << 20)) {
+    return "max_request_bytes must be in [64, 1048576]";
+  }
+  if (max_mesh_bytes < 1024) return "max_mesh_bytes must be >= 1024";
+  if (max_output_bytes < max_mesh_bytes + 65536) {
+    return "max_output_bytes must exceed max_mesh_bytes by at least 65536";
+  }
+  return {};
+}
+
+std::string SnapshotOptions::Check() const {
+  if (!(Finite(period_s) && period_s >= 0.0)) return "period_s must be >= 0";
+  if (period_s > 0.0 && period_s < 0.1) return "period_s must be 0 or >= 0.1";
+  if (keep < 1 || keep > 10000) return "keep must be in [1, 10000]";
+  if (!(Finite(view_period_s) && view_period_s >= 0.01 && view_period_s <= 60.0)) {
+    return "view_period_s must be in [0.01, 60]";
+  }
+  return {};
+}
+
+std::string ExtrinsicOptions::Check() const {
+  if (translation_m.size() != 3) return "translation_m must have 3 numbers";
+  if (rpy_deg.size() != 3) return "rpy_deg must have 3 numbers";
+  for (double v : translation_m) {
+    if (!Finite(v)) return "translation_m must be finite";
+  }
+  for (double v : rpy_deg) {
+    if (!Finite(v) || std::abs(v) > 360.0) return "rpy_deg must be finite, within +-360";
+  }
+  return {};
+}
+
+std::string ReplayOptions::Check() const {
+  if (camera_index < 0 || camera_index > 3) return "camera_index must be in [0, 3]";
+  return {};
+}
+
+PinholeIntrinsics LiveCameraOptions::Intrinsics() const {
+  PinholeIntrinsics k;
+  k.fx = fx;
+  k.fy = fy;
+  k.cx = cx;
+  k.cy = cy;
+  const bool v4l2_driver = driver == CameraDriver::kV4l2;
+  k.width = v4l2_driver ? v4l2.width : aravis.width;
+  k.height = v4l2_driver ? v4l2.height : aravis.height;
+  return k;
+}
+
+std::string LiveCameraOptions::Check() const {
+  if (driver == CameraDriver::kNone) return {};
+  if (auto r = Intrinsics().Check(); !r.empty()) {
+    return "fx/fy/cx/cy with the driver's width/height: " + r;
+  }
+  if (driver == CameraDriver::kV4l2) return Prefixed("v4l2.", v4l2.Check());
+  return Prefixed("aravis.", aravis.Check());
+}
+
+std::string LiveGnssOptions::Check() const {
+  if (!(Finite(min_speed_for_course_mps) && min_speed_for_course_mps >= 0.0)) {
+    return "min_speed_for_course_mps must be >= 0";
+  }
+  if (driver == GnssDriver::kNone) return {};
+  if (origin.size() != 3) return "origin must be [lat_deg, lon_deg, alt_m]";
+  const GeoOrigin geo{origin[0], origin[1], origin[2], true};
+  if (auto r = geo.Check(); !r.empty()) return "origin: " + r;
+  if (driver == GnssDriver::kGpsd) return Prefixed("gpsd.", gpsd.Check());
+  return Prefixed("nmea.", nmea.Check());
+}
+
+std::string SourceOptions::Check() const {
+  if (auto r = replay.Check(); !r.empty()) return "replay." + r;
+  if (auto r = camera.Check(); !r.empty()) return "camera." + r;
+  if (auto r = gnss.Check(); !r.empty()) return "gnss." + r;
+  if (auto r = vehicle_from_camera.Check(); !r.empty()) return "vehicle_from_camera." + r;
+  if (frame_queue < 1 || frame_queue > 256) return "frame_queue must be in [1, 256]";
+  if (max_frame_lag < 1 || max_frame_lag > frame_queue) {
+    return "max_frame_lag must be in [1, frame_queue]";
+  }
+  if (pose_queue < 16 || pose_queue > (1 << 20)) return "pose_queue must be in [16, 1048576]";
+  if (!(Finite(pose_wait_ms) && pose_wait_ms >= 0.0 && pose_wait_ms <= 10000.0)) {
+    return "pose_wait_ms must be in [0, 10000]";
+  }
+  if (!(Finite(max_pose_gap_ms) && max_pose_gap_ms > 0.0)) return "max_pose_gap_ms must be > 0";
+  if (!(Finite(read_timeout_ms) && read_timeout_ms >= 1.0 && read_timeout_ms <= 1000.0)) {
+    return "read_timeout_ms must be in [1, 1000]";
+  }
+  return {};
+}
+
+std::string BudgetOptions::Check() const {
+  if (!(Finite(frame_budget_ms) && frame_budget_ms >= 0.0)) return "frame_budget_ms must be >= 0";
+  if (degrade_after < 1) return "degrade_after must be >= 1";
+  if (recover_after < 1) return "recover_after must be >= 1";
+  if (max_level < 0 || max_level > 8) return "max_level must be in [0, 8]";
+  return {};
+}
+
+std::string DebugOptions::Check() const {
+  if (stall_core_after_frames < 0) return "stall_core_after_frames must be >= 0";
+  return {};
+}
+
+std::string DaemonOptions::Check() const {
+  if (state_dir.empty()) return "state_dir must not be empty";
+  if (auto r = log.Check(); !r.empty()) return "log." + r;
+  if (auto r = server.Check(); !r.empty()) return "server." + r;
+  if (auto r = snapshots.Check(); !r.empty()) return "snapshots." + r;
+  if (auto r = sources.Check(); !r.empty()) return "sources." + r;
+  if (auto r = budget.Check(); !r.empty()) return "budget." + r;
+  if (auto r = debug.Check(); !r.empty()) return "debug." + r;
+  if (auto r = frontend.Check(); !r.empty()) return "frontend." + r;
+  return Prefixed("carving.", carving.Check());
+}
+
+}  // namespace edgecarve

@@ -1,0 +1,156 @@
+// The daemon's own tunables: server, snapshots, sources and queues, budget.
+//
+// Parsed from the YAML configuration in daemon/config.h together with the
+// options of the core modules; each struct validates itself with Check().
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/carving/carver_options.h"
+#include "core/frontend/frontend_options.h"
+#include "drivers/aravis/aravis_camera.h"
+#include "drivers/gnss/gnss_pose_source.h"
+#include "drivers/gnss/gnss_stream.h"
+#include "drivers/replay/replay_dataset.h"
+#include "drivers/v4l2/v4l2_camera.h"
+
+namespace edgecarve {
+
+// ReplayRate (drivers/replay/replay_dataset.h): kRealtime paces frames by
+// their timestamps and frames may drop like a live camera's; kMax runs as
+// fast as the core goes, lossless (the source threads wait instead of
+// dropping).
+const char* ReplayRateName(ReplayRate rate);
+
+enum class ConfigLogLevel { kDebug, kInfo, kWarning, kError };
+
+struct LogOptions {
+  ConfigLogLevel level = ConfigLogLevel::kInfo;
+  double progress_period_s = 5.0;  // periodic progress line when stderr is not a TTY, seconds
+
+  std::string Check() const;
+};
+
+struct ServerOptions {
+  bool enabled = true;
+  std::string socket_path = "/run/edgecarve.sock";  // bound unless systemd passes a socket
+  std::string socket_group;                    // group owning the socket (mode 0660); empty = ours
+  int max_clients = 64;                        // further connections get an ERROR and are closed
+  int max_request_bytes = 4096;                // longest request line, bytes
+  std::int64_t max_output_bytes = 64LL << 20;  // queued reply bytes per client before disconnect
+  std::int64_t max_mesh_bytes = 48LL << 20;    // largest PLY a ?MESH reply carries, bytes
+
+  std::string Check() const;
+};
+
+struct SnapshotOptions {
+  double period_s = 10.0;      // a snapshot every period; 0 = only on request and at exit, seconds
+  int keep = 5;                // numbered snapshots kept in the state directory
+  bool final_snapshot = true;  // write one when stopping
+  // How often the core publishes a copy of the live mesh for snapshots and
+  // ?MESH queries (their staleness bound), seconds.
+  double view_period_s = 0.5;
+
+  std::string Check() const;
+};
+
+// Rigid transform given as translation + roll/pitch/yaw (R = Rz Ry Rx).
+struct ExtrinsicOptions {
+  bool from_source = true;  // take it from the replay calibration when it has one
+  std::vector<double> translation_m{0.0, 0.0, 0.0};  // vehicle_from_camera translation, metres
+  std::vector<double> rpy_deg{0.0, 0.0, 0.0};        // roll, pitch, yaw, degrees
+
+  std::string Check() const;
+};
+
+struct ReplayOptions {
+  std::string path;  // KITTI raw drive, KITTI odometry sequence or generated drive; "" = none
+  ReplayRate rate = ReplayRate::kRealtime;
+  int camera_index = 0;  // image_0X
+
+  std::string Check() const;
+};
+
+// The live camera, used when no replay path is given.
+enum class CameraDriver { kNone, kV4l2, kAravis };
+
+struct LiveCameraOptions {
+  CameraDriver driver = CameraDriver::kNone;
+  // Rectified pinhole intrinsics of the live camera at the delivered size.
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // pixels
+  V4l2Options v4l2;                               // drivers/v4l2/v4l2_camera.h
+  AravisOptions aravis;                           // drivers/aravis/aravis_camera.h
+
+  PinholeIntrinsics Intrinsics() const;
+  std::string Check() const;
+};
+
+// The live pose source: GNSS fixes from gpsd or an NMEA serial device.
+enum class GnssDriver { kNone, kGpsd, kNmea };
+
+struct LiveGnssOptions {
+  GnssDriver driver = GnssDriver::kNone;
+  // World anchor [lat_deg, lon_deg, alt_m]; required so that maps of every
+  // run share one frame and every snapshot carries its origin.
+  std::vector<double> origin;
+  double min_speed_for_course_mps = 1.0;  // course over ground is noise when slower, m/s
+  GpsdOptions gpsd;                       // drivers/gnss/gnss_stream.h
+  NmeaSerialOptions nmea;
+
+  std::string Check() const;
+};
+
+struct SourceOptions {
+  ReplayOptions replay;
+  LiveCameraOptions camera;
+  LiveGnssOptions gnss;
+  ExtrinsicOptions vehicle_from_camera;
+  int frame_queue = 4;          // ready frames the camera thread may queue (slots = this + 2)
+  int max_frame_lag = 2;        // the core keeps at most this many queued frames; older ones drop
+  int pose_queue = 4096;        // pose samples queued per pose source (overflow is an error)
+  double pose_wait_ms = 200.0;  // how long a frame waits for a later pose, milliseconds
+  double max_pose_gap_ms = 500.0;  // bracketing poses farther apart do not interpolate, ms
+  double read_timeout_ms = 100.0;  // driver Read() timeout (stop latency), milliseconds
+
+  std::string Check() const;
+};
+
+struct BudgetOptions {
+  // Per-frame processing budget; 0 = the camera's frame period measured from
+  // the timestamps. Milliseconds.
+  double frame_budget_ms = 0.0;
+  // Overruns in a row before the core degrades one more step, and frames
+  // within budget in a row before it recovers one step.
+  int degrade_after = 2;
+  int recover_after = 10;
+  int max_level = 4;  // deepest degradation step (see docs/DAEMON.md)
+
+  std::string Check() const;
+};
+
+// Test hooks, off by default; documented in docs/DAEMON.md.
+struct DebugOptions {
+  // The core thread stops making progress after this many frames (0 = never),
+  // so that tests can watch the systemd watchdog pings stop.
+  std::int64_t stall_core_after_frames = 0;
+
+  std::string Check() const;
+};
+
+struct DaemonOptions {
+  std::string state_dir = "/var/lib/edgecarve";  // snapshots, retired surface chunks
+  LogOptions log;
+  ServerOptions server;
+  SnapshotOptions snapshots;
+  SourceOptions sources;
+  BudgetOptions budget;
+  DebugOptions debug;
+  FrontendOptions frontend;
+  CarverOptions carving;
+
+  std::string Check() const;
+};
+
+}  // namespace edgecarve

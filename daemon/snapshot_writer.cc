@@ -1,0 +1,180 @@
+#include "daemon/snapshot_writer.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
+#include "core/common/error.h"
+#include "core/common/log.h"
+#include "daemon/atomic_file.h"
+#include "daemon/map_ply.h"
+
+namespace edgecarve {
+namespace {
+
+// The number N of "mesh-N.ply", or 0 for other names.
+std::uint64_t SnapshotNumber(const std::string& name) {
+  unsigned long long n = 0;
+  char tail[8] = {};
+  if (std::sscanf(name.c_str(), "mesh-%llu.%7s", &n, tail) == 2 && std::string(tail) == "ply") {
+    return n;
+  }
+  return 0;
+}
+
+std::string SnapshotName(std::uint64_t sequence) {
+  char name[40];
+  std::snprintf(name, sizeof name, "mesh-%06llu.ply", static_cast<unsigned long long>(sequence));
+  return name;
+}
+
+}  // namespace
+
+SnapshotWriter::SnapshotWriter(std::filesystem::path dir, const SnapshotOptions& options,
+                               ChunkStore* chunks, ViewProvider provider)
+    : dir_(std::move(dir)), options_(options), chunks_(chunks), provider_(std::move(provider)) {
+  std::error_code error;
+  std::filesystem::create_directories(dir_, error);
+  if (error) throw InputError(dir_.string(), "cannot create directory: " + error.message());
+  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+    next_sequence_ = std::max(next_sequence_, SnapshotNumber(entry.path().filename()) + 1);
+  }
+}
+
+SnapshotWriter::~SnapshotWriter() { Stop(); }
+
+void SnapshotWriter::SetListener(Listener listener) { listener_ = std::move(listener); }
+
+void SnapshotWriter::Start() {
+  stop_ = false;
+  thread_ = std::thread([this] { Run(); });
+}
+
+void SnapshotWriter::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void SnapshotWriter::Request() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    requested_ = true;
+  }
+  wake_.notify_all();
+}
+
+SnapshotStats SnapshotWriter::Stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+void SnapshotWriter::Run() {
+  // Snapshots are background work: below the core and the drivers.
+  setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options_.period_s > 0 ? options_.period_s : 3600.0));
+  auto next = std::chrono::steady_clock::now() + period;
+  while (true) {
+    bool requested = false;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      // Wake up often enough to move retired chunks to disk promptly.
+      const auto until =
+          std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(500));
+      wake_.wait_until(lock, until, [this] { return stop_ || requested_; });
+      if (stop_) return;
+      requested = requested_;
+      requested_ = false;
+    }
+    if (chunks_ != nullptr) chunks_->WritePending();
+    const bool due = options_.period_s > 0 && std::chrono::steady_clock::now() >= next;
+    if (!requested && !due) continue;
+    if (due) next = std::chrono::steady_clock::now() + period;
+    std::shared_ptr<const MapView> view = provider_();
+    if (!view) continue;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!requested && view->version == last_version_) continue;  // nothing new to write
+    }
+    std::lock_guard<std::mutex> write_lock(write_mutex_);
+    WriteOne(*view);
+  }
+}
+
+std::optional<SnapshotEvent> SnapshotWriter::WriteNow() {
+  Stop();
+  if (chunks_ != nullptr) chunks_->WritePending();
+  std::shared_ptr<const MapView> view = provider_();
+  if (!view) return std::nullopt;
+  std::lock_guard<std::mutex> write_lock(write_mutex_);
+  return WriteOne(*view);
+}
+
+std::optional<SnapshotEvent> SnapshotWriter::WriteOne(const MapView& view) {
+  const TimestampNs start = MonotonicNowNs();
+  SnapshotEvent event;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    event.sequence = next_sequence_;
+  }
+  event.path = dir_ / SnapshotName(event.sequence);
+  event.time_ns = view.time_ns;
+  event.frames = view.frames;
+  event.vertices = view.Vertices();
+  event.triangles = view.Triangles();
+  try {
+    const PlyMetadata metadata = MapMetadata(view, event.sequence);
+    WriteFileAtomically(event.path, [&](std::ostream& out) { WriteMapPly(view, metadata, out); });
+    ReplaceSymlinkAtomically(LatestPath(), event.path.filename().string());
+    event.bytes = std::filesystem::file_size(event.path);
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.failures;
+    EC_LOG(kWarning, "snapshot") << "snapshot " << event.sequence << " failed: " << e.what()
+                                 << " (the previous snapshot is kept)";
+    return std::nullopt;
+  }
+  event.duration_ns = MonotonicNowNs() - start;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++next_sequence_;
+    ++stats_.written;
+    stats_.last = event;
+    last_version_ = view.version;
+  }
+  Prune();
+  EC_LOG(kDebug, "snapshot") << "wrote " << event.path.string() << " (" << event.triangles
+                             << " triangles, " << event.bytes << " bytes, "
+                             << NanosToMillis(event.duration_ns) << " ms)";
+  if (listener_) listener_(event);
+  return event;
+}
+
+void SnapshotWriter::Prune() {
+  std::vector<std::pair<std::uint64_t, std::filesystem::path>> numbered;
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_, error)) {
+    const std::uint64_t n = SnapshotNumber(entry.path().filename());
+    if (n > 0) numbered.emplace_back(n, entry.path());
+  }
+  std::sort(numbered.begin(), numbered.end());
+  const std::size_t keep = static_cast<std::size_t>(options_.keep);
+  if (numbered.size() <= keep) return;
+  for (std::size_t i = 0; i + keep < numbered.size(); ++i) {
+    std::filesystem::remove(numbered[i].second, error);
+  }
+  try {
+    SyncDirectory(dir_);
+  } catch (const InputError&) {
+    // Pruning is best effort; the next snapshot retries.
+  }
+}
+
+}  // namespace edgecarve

@@ -1,0 +1,321 @@
+#include "daemon/server.h"
+
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "core/common/error.h"
+#include "core/mesh/mesh_topology.h"
+#include "core/mesh/ply.h"
+#include "tests/common/test_support.h"
+#include "tools/ctl/query_client.h"
+
+namespace edgecarve {
+namespace {
+
+constexpr DurationNs kTimeout = 5 * kNanosPerSecond;
+
+TriangleMesh Tetrahedron(const Eigen::Vector3d& offset) {
+  TriangleMesh mesh;
+  mesh.vertices = {offset + Eigen::Vector3d(0, 0, 0), offset + Eigen::Vector3d(1, 0, 0),
+                   offset + Eigen::Vector3d(0, 1, 0), offset + Eigen::Vector3d(0, 0, 1)};
+  mesh.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  return mesh;
+}
+
+// A fixed map of two tetrahedra, 50 m apart.
+class FakeQuery : public MapQuery {
+ public:
+  FakeQuery() {
+    auto view = std::make_shared<MapView>();
+    TriangleMesh both = Tetrahedron({0, 0, 0});
+    TriangleMesh far = Tetrahedron({50, 0, 0});
+    for (auto& t : far.triangles) {
+      both.triangles.push_back({t[0] + 4, t[1] + 4, t[2] + 4});
+    }
+    both.vertices.insert(both.vertices.end(), far.vertices.begin(), far.vertices.end());
+    view->live = std::make_shared<const TriangleMesh>(both);
+    view->frames = 3;
+    view->version = 9;
+    view_ = view;
+  }
+  nlohmann::json Status() const override { return {{"class", "STATUS"}, {"state", "running"}}; }
+  nlohmann::json Stats() const override { return {{"class", "STATS"}, {"frames", 3}}; }
+  std::shared_ptr<const MapView> View() const override { return view_; }
+  std::uint64_t SnapshotSequence() const override { return 4; }
+  void RequestSnapshot() override { ++snapshot_requests; }
+  void SetLive(const TriangleMesh& mesh) {
+    auto view = std::make_shared<MapView>(*view_);
+    view->live = std::make_shared<const TriangleMesh>(mesh);
+    view_ = view;
+  }
+
+  int snapshot_requests = 0;
+
+ private:
+  std::shared_ptr<const MapView> view_;
+};
+
+class ServerTest : public ::testing::Test {
+ protected:
+  void StartServer(ServerOptions options = {}) {
+    options.socket_path = (dir_ / "q.sock").string();
+    server_ = std::make_unique<Server>(options, &query_);
+    server_->Open();
+    server_->Start();
+  }
+  std::string Path() const { return (dir_ / "q.sock").string(); }
+
+  nlohmann::json Ask(QueryClient& client, const std::string& request) {
+    client.Send(request);
+    const auto line = client.ReadLine(kTimeout);
+    EXPECT_TRUE(line.has_value()) << request;
+    return line ? nlohmann::json::parse(*line) : nlohmann::json();
+  }
+
+  testing::TempDir dir_;
+  FakeQuery query_;
+  std::unique_ptr<Server> server_;
+};
+
+// Raw socket helpers, independent of QueryClient.
+int RawConnect(const std::string& path) {
+  const int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", path.c_str());
+  if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+TEST_F(ServerTest, BannerStatusStatsAndVersion) {
+  StartServer();
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  const auto banner = nlohmann::json::parse(client.Banner());
+  EXPECT_EQ(banner["class"], "VERSION");
+  EXPECT_EQ(banner["proto_major"], 1);
+  EXPECT_TRUE(banner.contains("proto_minor"));
+  EXPECT_TRUE(banner.contains("release"));
+  EXPECT_EQ(Ask(client, "?STATUS;")["state"], "running");
+  const auto stats = Ask(client, "?STATS;");
+  EXPECT_EQ(stats["class"], "STATS");
+  EXPECT_EQ(stats["server"]["clients"], 1);
+  EXPECT_EQ(Ask(client, "?VERSION;")["class"], "VERSION");
+  EXPECT_EQ(Ask(client, "?SNAPSHOT;")["class"], "SNAPSHOT_REQUEST");
+  server_->Stop();
+  EXPECT_EQ(query_.snapshot_requests, 1);
+}
+
+TEST_F(ServerTest, SocketIsMode0660AndPathRulesHold) {
+  StartServer();
+  struct stat info {};
+  ASSERT_EQ(stat(Path().c_str(), &info), 0);
+  EXPECT_TRUE(S_ISSOCK(info.st_mode));
+  EXPECT_EQ(info.st_mode & 0777, 0660U);
+  // A second daemon on the same live socket is refused.
+  ServerOptions options;
+  options.socket_path = Path();
+  Server second(options, &query_);
+  EXPECT_THROW(second.Open(), InputError);
+  // A regular file at the path is never replaced.
+  std::ofstream(dir_ / "file.sock") << "data";
+  options.socket_path = (dir_ / "file.sock").string();
+  Server third(options, &query_);
+  EXPECT_THROW(third.Open(), InputError);
+  std::ifstream kept(dir_ / "file.sock");
+  std::string text;
+  kept >> text;
+  EXPECT_EQ(text, "data");
+  // A stale socket (nobody listening) is replaced.
+  server_.reset();
+  const int stale = socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", Path().c_str());
+  ASSERT_EQ(bind(stale, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  close(stale);
+  StartServer();
+  QueryClient client;
+  EXPECT_NO_THROW(client.Connect(Path(), kTimeout));
+}
+
+TEST_F(ServerTest, UnknownGroupIsAnError) {
+  ServerOptions options;
+  options.socket_path = Path();
+  options.socket_group = "no-such-group-edgecarve";
+  Server server(options, &query_);
+  EXPECT_THROW(server.Open(), InputError);
+}
+
+TEST_F(ServerTest, MalformedRequestsGetErrorsAndTheConnectionStaysUsable) {
+  StartServer();
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  for (const std::string bad :
+       {"?BOGUS;", "STATUS", "?status;", "?MESH={not json};",
+        "?MESH={\"radius\":-1,\"center\":[0,0,0]};", "?MESH={\"center\":[0,0],\"radius\":1};",
+        "?WATCH={\"enable\":3};", "?MESH=[1];", "\xff\xfe?;", "?MESH={\"colour\":1};"}) {
+    const auto reply = Ask(client, bad);
+    EXPECT_EQ(reply["class"], "ERROR") << bad;
+    EXPECT_FALSE(reply["message"].get<std::string>().empty());
+  }
+  EXPECT_EQ(Ask(client, "?STATUS;")["class"], "STATUS");
+}
+
+TEST_F(ServerTest, OverLongRequestIsRejectedAndSkipped) {
+  ServerOptions options;
+  options.max_request_bytes = 128;
+  StartServer(options);
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  const auto reply = Ask(client, "?STATUS;" + std::string(5000, 'x'));
+  EXPECT_EQ(reply["class"], "ERROR");
+  EXPECT_NE(reply["message"].get<std::string>().find("longer than 128"), std::string::npos);
+  EXPECT_EQ(Ask(client, "?STATUS;")["class"], "STATUS");  // nothing of the long line leaks
+}
+
+TEST_F(ServerTest, MeshReplyCarriesAParsableManifoldPly) {
+  StartServer();
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  const auto header = Ask(client, "?MESH;");
+  ASSERT_EQ(header["class"], "MESH");
+  const std::string bytes = client.ReadBytes(header["bytes"].get<std::size_t>(), kTimeout);
+  std::istringstream in(bytes);
+  PlyMetadata metadata;
+  const TriangleMesh mesh = ReadPly(in, "reply", &metadata);
+  EXPECT_EQ(mesh.triangles.size(), 8U);
+  EXPECT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold());
+  EXPECT_EQ(metadata.sequence, 4U);
+  // The part within 5 m of the far tetrahedron only.
+  const auto part = Ask(client, "?MESH={\"center\":[50,0,0],\"radius\":5};");
+  ASSERT_EQ(part["class"], "MESH");
+  EXPECT_TRUE(part["cropped"].get<bool>());
+  const std::string part_bytes = client.ReadBytes(part["bytes"].get<std::size_t>(), kTimeout);
+  std::istringstream part_in(part_bytes);
+  EXPECT_EQ(ReadPly(part_in, "part").triangles.size(), 4U);
+  EXPECT_EQ(Ask(client, "?STATUS;")["class"], "STATUS");  // framing intact after binary
+}
+
+TEST_F(ServerTest, MeshLargerThanTheCapIsRefusedButACropIsServed) {
+  TriangleMesh big;
+  for (int i = 0; i < 200; ++i) {
+    const TriangleMesh t = Tetrahedron({10.0 * i, 0, 0});
+    const auto base = static_cast<std::uint32_t>(big.vertices.size());
+    big.vertices.insert(big.vertices.end(), t.vertices.begin(), t.vertices.end());
+    for (const auto& f : t.triangles)
+      big.triangles.push_back({f[0] + base, f[1] + base, f[2] + base});
+  }
+  query_.SetLive(big);
+  ServerOptions options;
+  options.max_mesh_bytes = 4096;
+  options.max_output_bytes = 4096 + 65536;
+  StartServer(options);
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  const auto refused = Ask(client, "?MESH;");
+  EXPECT_EQ(refused["class"], "ERROR");
+  EXPECT_NE(refused["message"].get<std::string>().find("max_mesh_bytes"), std::string::npos);
+  const auto part = Ask(client, "?MESH={\"center\":[100,0,0],\"radius\":12};");
+  ASSERT_EQ(part["class"], "MESH");
+  const std::string bytes = client.ReadBytes(part["bytes"].get<std::size_t>(), kTimeout);
+  std::istringstream in(bytes);
+  EXPECT_EQ(ReadPly(in, "part").triangles.size(), 12U);  // tetrahedra at 90, 100 and 110 m
+}
+
+TEST_F(ServerTest, WatchPushesEventsOnlyToWatchers) {
+  StartServer();
+  QueryClient watcher, other;
+  watcher.Connect(Path(), kTimeout);
+  other.Connect(Path(), kTimeout);
+  const auto ack = Ask(watcher, "?WATCH={\"enable\":true};");
+  EXPECT_EQ(ack["class"], "WATCH");
+  EXPECT_TRUE(ack["enable"].get<bool>());
+  server_->Broadcast({{"class", "SNAPSHOT"}, {"sequence", 1}});
+  server_->Broadcast({{"class", "SNAPSHOT"}, {"sequence", 2}});
+  for (int expected = 1; expected <= 2; ++expected) {
+    const auto line = watcher.ReadLine(kTimeout);
+    ASSERT_TRUE(line.has_value());
+    EXPECT_EQ(nlohmann::json::parse(*line)["sequence"], expected);
+  }
+  EXPECT_FALSE(other.ReadLine(200 * kNanosPerMilli).has_value());
+  EXPECT_FALSE(Ask(watcher, "?WATCH={\"enable\":false};")["enable"].get<bool>());
+  server_->Broadcast({{"class", "SNAPSHOT"}, {"sequence", 3}});
+  EXPECT_FALSE(watcher.ReadLine(200 * kNanosPerMilli).has_value());
+}
+
+TEST_F(ServerTest, ServesAtLeast64ClientsAndRefusesOneMore) {
+  StartServer();
+  std::vector<std::unique_ptr<QueryClient>> clients;
+  for (int i = 0; i < 64; ++i) {
+    clients.push_back(std::make_unique<QueryClient>());
+    clients.back()->Connect(Path(), kTimeout);
+  }
+  const int extra = RawConnect(Path());
+  ASSERT_GE(extra, 0);
+  char buffer[512] = {};
+  const ssize_t n = recv(extra, buffer, sizeof buffer - 1, 0);
+  close(extra);
+  ASSERT_GT(n, 0);
+  EXPECT_NE(std::string(buffer).find("too many clients"), std::string::npos);
+  for (auto& c : clients) EXPECT_EQ(Ask(*c, "?STATUS;")["class"], "STATUS");
+  EXPECT_EQ(server_->Counters().refused_full.load(), 1U);
+  clients.clear();
+}
+
+TEST_F(ServerTest, AClientThatStopsReadingDoesNotStallOthers) {
+  ServerOptions options;
+  options.max_mesh_bytes = 1024;
+  options.max_output_bytes = 1024 + 65536;
+  StartServer(options);
+  // The stuck client asks for a lot and never reads.
+  const int stuck = RawConnect(Path());
+  ASSERT_GE(stuck, 0);
+  int small = 4096;
+  setsockopt(stuck, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  std::string flood = "?WATCH={\"enable\":true};\n";
+  for (int i = 0; i < 2000; ++i) flood += "?MESH;\n";
+  [[maybe_unused]] ssize_t sent = send(stuck, flood.data(), flood.size(), MSG_DONTWAIT);
+  // Others are still served promptly while events pile up for the stuck one.
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  for (int i = 0; i < 200; ++i) {
+    server_->Broadcast({{"class", "SNAPSHOT"}, {"sequence", i}, {"pad", std::string(2000, 'p')}});
+  }
+  const TimestampNs start = MonotonicNowNs();
+  EXPECT_EQ(Ask(client, "?STATUS;")["class"], "STATUS");
+  EXPECT_LT(MonotonicNowNs() - start, kNanosPerSecond);
+  // The stuck watcher was disconnected once its queued output hit the cap.
+  for (int i = 0; i < 100 && server_->Counters().slow_disconnects.load() == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(server_->Counters().slow_disconnects.load(), 1U);
+  close(stuck);
+}
+
+TEST_F(ServerTest, ClientsDisconnectingMidReplyAreHarmless) {
+  StartServer();
+  for (int i = 0; i < 50; ++i) {
+    const int fd = RawConnect(Path());
+    ASSERT_GE(fd, 0);
+    const std::string request = "?MESH;\n?STATS;\n";
+    [[maybe_unused]] ssize_t n = send(fd, request.data(), request.size(), 0);
+    close(fd);
+  }
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  EXPECT_EQ(Ask(client, "?STATUS;")["class"], "STATUS");
+}
+
+}  // namespace
+}  // namespace edgecarve

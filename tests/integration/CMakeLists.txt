@@ -1,0 +1,11 @@
+add_library(edgecarve_integration_support STATIC daemon_process.cc)
+target_link_libraries(edgecarve_integration_support PUBLIC edgecarve_test_support edgecarve_common)
+edgecarve_target_defaults(edgecarve_integration_support)
+
+edgecarve_add_test(NAME integration/daemon_replay SRCS daemon_replay_test.cc
+  LINK edgecarve_integration_support edgecarve_mesh nlohmann_json::nlohmann_json
+  LABELS integration TIMEOUT 300)
+edgecarve_add_test(NAME integration/daemon_notify SRCS notify_test.cc
+  LINK edgecarve_integration_support LABELS integration TIMEOUT 120)
+add_dependencies(test_integration_daemon_replay edgecarved edgecarvectl edgecarve-sim)
+add_dependencies(test_integration_daemon_notify edgecarved edgecarve-sim)

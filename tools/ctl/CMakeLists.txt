@@ -1,0 +1,8 @@
+add_library(edgecarve_query_client STATIC query_client.cc)
+target_include_directories(edgecarve_query_client PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(edgecarve_query_client PUBLIC edgecarve_common)
+edgecarve_target_defaults(edgecarve_query_client)
+
+edgecarve_add_executable(NAME edgecarvectl SRCS main.cc
+  LINK edgecarve_query_client nlohmann_json::nlohmann_json)
+install(TARGETS edgecarvectl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT daemon)

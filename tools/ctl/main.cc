@@ -1,0 +1,166 @@
+// edgecarvectl: queries a running edgecarved (flags modelled on gpspipe).
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/common/error.h"
+#include "tools/ctl/query_client.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    "Usage: edgecarvectl [--socket PATH] COMMAND [options]\n"
+    "\n"
+    "Commands:\n"
+    "  status                     one STATUS object (JSON line)\n"
+    "  stats                      one STATS object (JSON line)\n"
+    "  mesh -o FILE [--center X,Y,Z --radius R]\n"
+    "                             the current map (or the part within R metres) as binary PLY;\n"
+    "                             FILE '-' writes to stdout\n"
+    "  snapshot                   ask for a snapshot now\n"
+    "  watch [-n COUNT] [-x SECONDS]\n"
+    "                             print SNAPSHOT events as they happen\n"
+    "\n"
+    "Options:\n"
+    "  --socket PATH              default $EDGECARVE_SOCKET, else /run/edgecarve.sock\n"
+    "  -n COUNT                   watch: exit after COUNT events\n"
+    "  -x SECONDS                 exit after SECONDS (watch), or time out (other commands; default "
+    "30)\n"
+    "Exit status: 0 success, 1 daemon error or no connection, 2 usage.\n";
+
+int Usage(const std::string& problem) {
+  std::fprintf(stderr, "edgecarvectl: %s\n\n%s", problem.c_str(), kUsage);
+  return 2;
+}
+
+// The reply line, or an exception; ERROR replies print and exit 1.
+nlohmann::json Reply(edgecarve::QueryClient& client, edgecarve::DurationNs timeout_ns,
+                     std::string* raw) {
+  const std::optional<std::string> line = client.ReadLine(timeout_ns);
+  if (!line) throw edgecarve::InputError("edgecarvectl", "timed out waiting for a reply");
+  *raw = *line;
+  nlohmann::json reply = nlohmann::json::parse(*line, nullptr, false);
+  if (reply.is_discarded() || !reply.is_object()) {
+    throw edgecarve::InputError("edgecarvectl", "malformed reply: " + line->substr(0, 200));
+  }
+  return reply;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string socket_path = "/run/edgecarve.sock";
+  if (const char* env = std::getenv("EDGECARVE_SOCKET"); env != nullptr && *env != '\0') {
+    socket_path = env;
+  }
+  std::string command, output, center, radius;
+  long count = -1;
+  double seconds = -1.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&](std::string* out) {
+      if (i + 1 >= argc) return false;
+      *out = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (arg == "-h" || arg == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (arg == "--socket") {
+      if (!value(&socket_path)) return Usage("--socket needs a path");
+    } else if (arg == "-o") {
+      if (!value(&output)) return Usage("-o needs a file");
+    } else if (arg == "--center") {
+      if (!value(&center)) return Usage("--center needs X,Y,Z");
+    } else if (arg == "--radius") {
+      if (!value(&radius)) return Usage("--radius needs metres");
+    } else if (arg == "-n") {
+      if (!value(&v)) return Usage("-n needs a count");
+      char* end = nullptr;
+      count = std::strtol(v.c_str(), &end, 10);
+      if (*end != '\0' || count < 1) return Usage("-n needs a positive count");
+    } else if (arg == "-x") {
+      if (!value(&v)) return Usage("-x needs seconds");
+      char* end = nullptr;
+      seconds = std::strtod(v.c_str(), &end);
+      if (*end != '\0' || !(seconds > 0)) return Usage("-x needs a positive number of seconds");
+    } else if (command.empty() && arg[0] != '-') {
+      command = arg;
+    } else {
+      return Usage("unexpected argument '" + arg + "'");
+    }
+  }
+  if (command.empty()) return Usage("no command");
+  const edgecarve::DurationNs timeout_ns =
+      edgecarve::SecondsToNanos(seconds > 0 && command != "watch" ? seconds : 30.0);
+  try {
+    edgecarve::QueryClient client;
+    client.Connect(socket_path, timeout_ns);
+    std::string raw;
+    if (command == "status" || command == "stats" || command == "snapshot") {
+      client.Send(command == "status" ? "?STATUS;" : command == "stats" ? "?STATS;" : "?SNAPSHOT;");
+      const nlohmann::json reply = Reply(client, timeout_ns, &raw);
+      std::printf("%s\n", raw.c_str());
+      return reply.value("class", "") == "ERROR" ? 1 : 0;
+    }
+    if (command == "mesh") {
+      if (output.empty()) return Usage("mesh needs -o FILE");
+      std::string request = "?MESH;";
+      if (!center.empty() || !radius.empty()) {
+        double x = 0, y = 0, z = 0;
+        char tail = 0;
+        if (std::sscanf(center.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3) {
+          return Usage("--center needs X,Y,Z");
+        }
+        char* end = nullptr;
+        const double r = std::strtod(radius.c_str(), &end);
+        if (radius.empty() || *end != '\0') return Usage("--radius needs metres");
+        request = "?MESH=" + nlohmann::json({{"center", {x, y, z}}, {"radius", r}}).dump() + ";";
+      }
+      client.Send(request);
+      const nlohmann::json reply = Reply(client, timeout_ns, &raw);
+      if (reply.value("class", "") != "MESH") {
+        std::fprintf(stderr, "%s\n", raw.c_str());
+        return 1;
+      }
+      const std::string bytes = client.ReadBytes(reply.at("bytes").get<std::size_t>(), timeout_ns);
+      if (output == "-") {
+        std::fwrite(bytes.data(), 1, bytes.size(), stdout);
+      } else {
+        std::ofstream out(output, std::ios::binary);
+        out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        out.close();
+        if (!out) throw edgecarve::InputError(output, "cannot write the mesh");
+      }
+      std::fprintf(stderr, "%s\n", raw.c_str());
+      return 0;
+    }
+    if (command == "watch") {
+      client.Send("?WATCH={\"enable\":true};");
+      const edgecarve::TimestampNs end =
+          seconds > 0 ? edgecarve::MonotonicNowNs() + edgecarve::SecondsToNanos(seconds) : 0;
+      long events = 0;
+      while (count < 0 || events < count) {
+        const edgecarve::DurationNs left =
+            end == 0 ? edgecarve::kNanosPerSecond : end - edgecarve::MonotonicNowNs();
+        if (end != 0 && left <= 0) break;
+        const std::optional<std::string> line = client.ReadLine(left);
+        if (!line) continue;
+        std::printf("%s\n", line->c_str());
+        std::fflush(stdout);
+        const nlohmann::json event = nlohmann::json::parse(*line, nullptr, false);
+        if (!event.is_discarded() && event.value("class", "") == "SNAPSHOT") ++events;
+      }
+      return 0;
+    }
+    return Usage("unknown command '" + command + "'");
+  } catch (const edgecarve::InputError& e) {
+    std::fprintf(stderr, "edgecarvectl: %s\n", e.what());
+    return 1;
+  }
+}
