@@ -65,6 +65,7 @@ void VisitOptions(V& v, ReplayOptions& o) {
   v.Field("path", o.path);
   v.Enum("rate", o.rate, kReplayRateNames);
   v.Field("camera_index", o.camera_index);
+  v.Field("write_points", o.write_points);
 }
 
 inline constexpr EnumNames<CameraDriver> kCameraDriverNames = {{"none", CameraDriver::kNone},

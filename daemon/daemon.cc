@@ -9,7 +9,9 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/mesh/ply.h"
 #include "daemon/config.h"
+#include "daemon/atomic_file.h"
 #include "daemon/daemon_impl.h"
 #include "daemon/pipeline.h"
 
@@ -144,8 +146,11 @@ void DaemonImpl::Setup() {
   const std::filesystem::path state_dir = options_.state_dir;
   chunks_ = std::make_unique<ChunkStore>(state_dir / "retired");
   sink_ = std::make_unique<ChunkStoreSink>(chunks_.get());
-  builder_ = std::make_unique<EdgecarvePipeline>(options_.frontend, options_.carving, *intrinsics,
-                                                 sink_.get());
+  auto pipeline = std::make_unique<EdgecarvePipeline>(options_.frontend, options_.carving,
+                                                      *intrinsics, sink_.get());
+  pipeline->KeepAcceptedPoints(!live && replay.write_points);
+  pipeline_ = pipeline.get();
+  builder_ = std::move(pipeline);
   core_ = std::make_unique<CoreLoop>(options_, std::move(inputs), builder_.get(), chunks_.get());
   snapshots_ = std::make_unique<SnapshotWriter>(state_dir, options_.snapshots, chunks_.get(),
                                                 [this] { return core_->View(); });
@@ -279,6 +284,7 @@ void DaemonImpl::Shutdown() {
   core_->Join();
   camera_thread_->Join();
   for (auto& t : pose_threads_) t->Join();
+  WriteAcceptedPoints();
   std::optional<SnapshotEvent> final_snapshot;
   if (options_.snapshots.final_snapshot) {
     final_snapshot = snapshots_->WriteNow();
@@ -289,6 +295,24 @@ void DaemonImpl::Shutdown() {
   Progress(true);
   EC_LOG(kInfo, "edgecarved") << "stopped in " << NanosToMillis(MonotonicNowNs() - start) << " ms";
   PrintSummary(final_snapshot);
+}
+
+void DaemonImpl::WriteAcceptedPoints() {
+  if (pipeline_ == nullptr || !options_.sources.replay.write_points || !dataset_) return;
+  const std::filesystem::path path = std::filesystem::path(options_.state_dir) / "points.ply";
+  PlyMetadata metadata;
+  metadata.origin = dataset_->Origin();
+  metadata.frame = dataset_->FrameConvention();
+  metadata.extra_comments.push_back("edgecarve front-end points, vertices only");
+  try {
+    WriteFileAtomically(path, [&](std::ostream& out) {
+      WritePlyPointCloud(pipeline_->AcceptedPoints(), metadata, out);
+    });
+    EC_LOG(kInfo, "edgecarved") << "wrote " << pipeline_->AcceptedPoints().points.size()
+                                << " front-end points to " << path.string();
+  } catch (const std::exception& e) {
+    EC_LOG(kError, "edgecarved") << "cannot write " << path.string() << ": " << e.what();
+  }
 }
 
 void DaemonImpl::Reload() {

@@ -12,6 +12,7 @@
 #include "daemon/daemon.h"
 #include "daemon/frame_queue.h"
 #include "daemon/map_builder.h"
+#include "daemon/pipeline.h"
 #include "daemon/notifier.h"
 #include "daemon/pose_queue.h"
 #include "daemon/server.h"
@@ -42,6 +43,8 @@ class DaemonImpl final : public MapQuery {
   void MainLoop();
   void Shutdown();
   void Reload();
+  // Replay only: every accepted front-end point into <state_dir>/points.ply.
+  void WriteAcceptedPoints();
   void Progress(bool final_line);
   std::string StatusLine() const;
   void PrintSummary(const std::optional<SnapshotEvent>& final_snapshot);
@@ -59,6 +62,7 @@ class DaemonImpl final : public MapQuery {
   std::unique_ptr<ChunkStore> chunks_;
   std::unique_ptr<RetiredSurfaceSink> sink_;
   std::unique_ptr<MapBuilder> builder_;
+  EdgecarvePipeline* pipeline_ = nullptr;  // builder_, when it is the production pipeline
   std::unique_ptr<CoreLoop> core_;
   std::unique_ptr<SnapshotWriter> snapshots_;
   std::unique_ptr<Server> server_;

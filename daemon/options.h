@@ -69,6 +69,10 @@ struct ReplayOptions {
   std::string path;  // KITTI raw drive, KITTI odometry sequence or generated drive; "" = none
   ReplayRate rate = ReplayRate::kRealtime;
   int camera_index = 0;  // image_0X
+  // Write every point the front-end accepted to <state_dir>/points.ply
+  // (binary PLY, world frame, vertices only) when the replay ends. Kept in
+  // memory until then (about 28 bytes a point), so replay only.
+  bool write_points = true;
 
   std::string Check() const;
 };

@@ -15,6 +15,14 @@ EdgecarvePipeline::EdgecarvePipeline(const FrontendOptions& frontend_options,
 bool EdgecarvePipeline::RunBackend() {
   MapUpdate update = std::move(pending_.front());
   pending_.pop_front();
+  if (keep_points_) {
+    if (accepted_points_.scalars.empty()) accepted_points_.scalars.push_back({"reprojection_error_px", {}});
+    auto& errors = accepted_points_.scalars.front().second;
+    for (const MapPoint& point : update.points) {
+      accepted_points_.points.push_back(point.point_in_world);
+      errors.push_back(point.mean_reprojection_error_px);
+    }
+  }
   try {
     last_stats_ = carver_.Update(update);
   } catch (const InputError& e) {

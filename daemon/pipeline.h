@@ -18,6 +18,7 @@
 #include "core/carving/carver.h"
 #include "core/common/camera.h"
 #include "core/frontend/edge_point_frontend.h"
+#include "core/mesh/ply.h"
 #include "daemon/map_builder.h"
 
 namespace edgecarve {
@@ -36,6 +37,11 @@ class EdgecarvePipeline final : public MapBuilder {
 
   std::uint64_t BackendFailures() const { return backend_failures_; }
 
+  // Keeps every accepted point (position and mean reprojection error) for
+  // AcceptedPoints(); off by default because it grows with the drive.
+  void KeepAcceptedPoints(bool keep) { keep_points_ = keep; }
+  const PlyPointCloud& AcceptedPoints() const { return accepted_points_; }
+
  private:
   // Runs one pending update; false when the back-end rejected it.
   bool RunBackend();
@@ -47,6 +53,8 @@ class EdgecarvePipeline final : public MapBuilder {
   bool mesh_dirty_ = true;
   CarverStats last_stats_;
   std::uint64_t backend_failures_ = 0;
+  bool keep_points_ = false;
+  PlyPointCloud accepted_points_;
 };
 
 }  // namespace edgecarve

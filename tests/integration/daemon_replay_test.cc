@@ -268,6 +268,14 @@ TEST_F(DaemonReplayTest, LosslessOnceProcessesEveryFrame) {
   std::ifstream in(dir_ / "state" / "latest.ply", std::ios::binary);
   const std::string file((std::istreambuf_iterator<char>(in)), {});
   EXPECT_GT(ParseManifold(file).triangles.size(), 100U);
+  // Replay also leaves every accepted front-end point beside the mesh.
+  PlyMetadata points_metadata;
+  const PlyPointCloud points =
+      ReadPlyPointCloudFile(dir_ / "state" / "points.ply", &points_metadata);
+  EXPECT_GT(points.points.size(), 100U);
+  EXPECT_EQ(points_metadata.frame, "enu");
+  EXPECT_TRUE(points_metadata.origin.valid);
+  ASSERT_NE(points.Scalar("reprojection_error_px"), nullptr);
 }
 
 TEST_F(DaemonReplayTest, SocketActivationUsesTheInheritedSocket) {
