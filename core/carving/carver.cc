@@ -1,0 +1,498 @@
+#include "core/carving/carver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "core/carving/carver_impl_internal.h"
+#include "core/common/error.h"
+
+namespace edgecarve {
+namespace {
+
+using carving_internal::kInO;
+using carving_internal::kLocked;
+using carving_internal::kNoSlot;
+using carving_internal::kRetired;
+using carving_internal::kVoteScale;
+using carving_internal::VertexKind;
+
+std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+std::int64_t VoteUnits(double votes) { return std::llround(votes * kVoteScale); }
+
+constexpr std::int64_t kGridBias = 1 << 20;
+constexpr std::uint64_t kSteinerBit = std::uint64_t{1} << 63;
+
+std::uint64_t PackGrid(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
+  auto field = [](std::int64_t v) { return static_cast<std::uint64_t>(v + kGridBias) & 0x1FFFFF; };
+  return kSteinerBit | (field(ix) << 42) | (field(iy) << 21) | field(iz);
+}
+
+bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+void AddCounts(const CarverStats& s, CarverStats* t) {
+  t->insert_ns += s.insert_ns;
+  t->shrink_ns += s.shrink_ns;
+  t->trace_ns += s.trace_ns;
+  t->grow_ns += s.grow_ns;
+  t->retire_ns += s.retire_ns;
+  t->total_ns += s.total_ns;
+  t->points_received += s.points_received;
+  t->points_inserted += s.points_inserted;
+  t->points_deferred += s.points_deferred;
+  t->points_retried += s.points_retried;
+  t->rejected_cap += s.rejected_cap;
+  t->rejected_locked += s.rejected_locked;
+  t->rejected_no_rays += s.rejected_no_rays;
+  t->rejected_duplicate += s.rejected_duplicate;
+  t->rejected_outside += s.rejected_outside;
+  t->deferred_dropped += s.deferred_dropped;
+  t->steiner_inserted += s.steiner_inserted;
+  t->rays_traced += s.rays_traced;
+  t->rays_retraced += s.rays_retraced;
+  t->rays_untraced += s.rays_untraced;
+  t->cells_traversed += s.cells_traversed;
+  t->walk_failures += s.walk_failures;
+  t->cells_added_to_o += s.cells_added_to_o;
+  t->cells_removed_from_o += s.cells_removed_from_o;
+  t->cells_retired += s.cells_retired;
+  t->vertices_removed += s.vertices_removed;
+  t->triangles_emitted += s.triangles_emitted;
+}
+
+}  // namespace
+
+std::uint64_t InMemorySurfaceSink::triangle_count() const {
+  std::uint64_t n = 0;
+  for (const TriangleMesh& chunk : chunks_) n += chunk.triangles.size();
+  return n;
+}
+
+Carver::Impl::Impl(const CarverOptions& options, RetiredSurfaceSink* sink)
+    : options_(options), sink_(sink) {
+  const std::string problem = options_.Check();
+  if (!problem.empty()) throw InputError("CarverOptions", problem);
+  w1_ = VoteUnits(options_.w1);
+  w2_ = options_.inverse_cone_enabled ? VoteUnits(options_.w2) : 0;
+  w3_ = options_.inverse_cone_enabled ? VoteUnits(options_.w3) : 0;
+  threshold_ = VoteUnits(options_.free_vote_threshold);
+}
+
+CarverStats Carver::Impl::totals() const {
+  CarverStats t = totals_;
+  t.cells = dt_.number_of_finite_cells();
+  t.vertices = dt_.number_of_vertices();
+  t.o_cells = o_cells_;
+  t.surface_triangles = boundary_.size();
+  t.live_rays = live_rays_;
+  t.pending_points = pending_.size();
+  return t;
+}
+
+void Carver::Impl::AddCamera(const MapCamera& camera, std::vector<Candidate>* candidates) {
+  const Eigen::Vector3d c = camera.world_from_camera.translation();
+  if (!Finite(c) || !camera.world_from_camera.matrix().allFinite()) {
+    throw InputError("carver camera " + std::to_string(camera.id), "non-finite pose");
+  }
+  if (camera_slots_.count(camera.id) != 0) {
+    throw InputError("carver camera " + std::to_string(camera.id), "camera id sent twice");
+  }
+  std::uint32_t slot;
+  if (!free_cameras_.empty()) {
+    slot = free_cameras_.back();
+    free_cameras_.pop_back();
+  } else {
+    slot = static_cast<std::uint32_t>(cameras_.size());
+    cameras_.emplace_back();
+  }
+  CameraRecord& rec = cameras_[slot];
+  rec = CameraRecord();
+  rec.id = camera.id;
+  rec.center = Point(c.x(), c.y(), c.z());
+  rec.alive = true;
+  camera_slots_[camera.id] = slot;
+  update_cameras_.push_back(slot);
+  newest_camera_ = c;
+  have_camera_ = true;
+
+  const double step = options_.steiner_step_m;
+  const double radius = options_.steiner_radius_m;
+  const auto lo = [&](double v) {
+    return static_cast<std::int64_t>(std::floor((v - radius) / step));
+  };
+  const auto hi = [&](double v) {
+    return static_cast<std::int64_t>(std::ceil((v + radius) / step));
+  };
+  for (std::int64_t ix = lo(c.x()); ix <= hi(c.x()); ++ix) {
+    for (std::int64_t iy = lo(c.y()); iy <= hi(c.y()); ++iy) {
+      for (std::int64_t iz = lo(c.z()); iz <= hi(c.z()); ++iz) {
+        const Eigen::Vector3d g(static_cast<double>(ix) * step, static_cast<double>(iy) * step,
+                                static_cast<double>(iz) * step);
+        if ((g - c).squaredNorm() > radius * radius) continue;
+        const std::uint64_t key = PackGrid(ix, iy, iz);
+        if (!steiner_keys_.insert(key).second) continue;
+        Candidate cand;
+        cand.position = Point(g.x(), g.y(), g.z());
+        cand.steiner_key = key;
+        candidates->push_back(std::move(cand));
+      }
+    }
+  }
+}
+
+void Carver::Impl::AddPoint(const MapPoint& point, std::vector<Candidate>* candidates) {
+  ++stats_.points_received;
+  const Eigen::Vector3d& p = point.point_in_world;
+  if (!Finite(p)) throw InputError("carver point " + std::to_string(point.id), "non-finite");
+  if ((point.id & kSteinerBit) != 0) {
+    throw InputError("carver point " + std::to_string(point.id), "point id >= 2^63");
+  }
+  if (point_slots_.count(point.id) != 0) {
+    ++stats_.rejected_duplicate;
+    return;
+  }
+  std::vector<CameraId> cams;
+  const double max_sq = options_.max_ray_length_m * options_.max_ray_length_m;
+  for (CameraId id : point.seen_by) {
+    const auto it = camera_slots_.find(id);
+    if (it == camera_slots_.end()) continue;
+    const Point& c = cameras_[it->second].center;
+    const double d2 = (Eigen::Vector3d(c.x(), c.y(), c.z()) - p).squaredNorm();
+    if (d2 > max_sq || d2 == 0.0) continue;
+    if (std::find(cams.begin(), cams.end(), id) == cams.end()) cams.push_back(id);
+  }
+  if (cams.empty()) {
+    ++stats_.rejected_no_rays;
+    return;
+  }
+  if (live_points_ >= options_.max_points || dt_.number_of_cells() >= options_.max_cells) {
+    ++stats_.rejected_cap;
+    return;
+  }
+  std::uint32_t slot;
+  if (!free_points_.empty()) {
+    slot = free_points_.back();
+    free_points_.pop_back();
+  } else {
+    slot = static_cast<std::uint32_t>(points_.size());
+    points_.emplace_back();
+  }
+  PointRecord& rec = points_[slot];
+  rec = PointRecord();
+  rec.id = point.id;
+  rec.position = Point(p.x(), p.y(), p.z());
+  rec.cameras = std::move(cams);
+  rec.state = PointState::kPending;
+  point_slots_[point.id] = slot;
+  ++live_points_;
+  Candidate cand;
+  cand.position = rec.position;
+  cand.point_slot = slot;
+  candidates->push_back(std::move(cand));
+}
+
+void Carver::Impl::FreePoint(std::uint32_t slot) {
+  PointRecord& rec = points_[slot];
+  point_slots_.erase(rec.id);
+  rec = PointRecord();
+  free_points_.push_back(slot);
+  --live_points_;
+}
+
+void Carver::Impl::RejectPoint(std::uint32_t slot) { FreePoint(slot); }
+
+void Carver::Impl::AssignIdsAround(Vertex v, std::uint8_t extra_flags) {
+  std::vector<Cell> cells;
+  dt_.incident_cells(v, std::back_inserter(cells));
+  for (const Cell& c : cells) {
+    if (c->info().id != 0) continue;
+    c->info().id = next_cell_id_++;
+    c->info().flags |= extra_flags;
+    if (dt_.is_infinite(c)) continue;
+    for (int i = 0; i < 4; ++i) {
+      if (c->vertex(i)->info().near_retired) c->info().flags |= kLocked;
+    }
+  }
+}
+
+void Carver::Impl::FinishInsertedVertex(Vertex v, const Candidate& cand) {
+  if (cand.point_slot == kNoSlot) {
+    v->info().kind = VertexKind::kSteiner;
+    v->info().key = cand.steiner_key;
+    ++stats_.steiner_inserted;
+  } else {
+    PointRecord& rec = points_[cand.point_slot];
+    v->info().kind = VertexKind::kPoint;
+    v->info().key = rec.id;
+    v->info().slot = cand.point_slot;
+    rec.vertex = v;
+    rec.state = PointState::kInserted;
+    for (CameraId cam : rec.cameras) {
+      const auto it = camera_slots_.find(cam);
+      if (it != camera_slots_.end()) rec.rays.push_back(NewRay(it->second, cand.point_slot));
+    }
+    rec.cameras.clear();
+    rec.cameras.shrink_to_fit();
+    ++stats_.points_inserted;
+  }
+  BucketAdd(v);
+}
+
+void Carver::Impl::BootstrapInsert(std::vector<Candidate>* candidates) {
+  for (Candidate& cand : *candidates) {
+    const std::size_t before = dt_.number_of_vertices();
+    const Vertex v = dt_.insert(cand.position);
+    if (dt_.number_of_vertices() == before) {
+      if (cand.point_slot != kNoSlot) {
+        ++stats_.rejected_duplicate;
+        RejectPoint(cand.point_slot);
+      }
+      continue;
+    }
+    FinishInsertedVertex(v, cand);
+  }
+  if (dt_.dimension() == 3) {
+    for (auto c = dt_.all_cells_begin(); c != dt_.all_cells_end(); ++c) {
+      if (c->info().id == 0) c->info().id = next_cell_id_++;
+    }
+  }
+  ++epoch_;
+}
+
+void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
+  std::int64_t t = NowNs();
+  // Phase A: conflict zones in the unchanged triangulation.
+  Cell hint;
+  std::vector<Dt::Facet> facets;
+  bool any_shrink = false;
+  for (Candidate& cand : *candidates) {
+    Dt::Locate_type lt;
+    int li = 0;
+    int lj = 0;
+    const Cell c = hint != Cell() ? dt_.locate(cand.position, lt, li, lj, hint)
+                                  : dt_.locate(cand.position, lt, li, lj);
+    hint = c;
+    const bool is_point = cand.point_slot != kNoSlot;
+    if (lt == Dt::VERTEX) {
+      if (is_point) {
+        ++stats_.rejected_duplicate;
+        RejectPoint(cand.point_slot);
+      }
+      cand.conflict.clear();
+      continue;
+    }
+    if (lt == Dt::OUTSIDE_CONVEX_HULL && is_point) {
+      ++stats_.rejected_outside;
+      RejectPoint(cand.point_slot);
+      continue;
+    }
+    facets.clear();
+    cand.conflict.clear();
+    dt_.find_conflicts(cand.position, c, std::back_inserter(facets),
+                       std::back_inserter(cand.conflict));
+    // Locked non-O cells may be destroyed (their replacements are born
+    // locked: near_retired vertices); retired ones may not, their surface is
+    // already emitted.
+    bool locked = false;
+    for (const Cell& d : cand.conflict) {
+      if (d->info().flags & kRetired) locked = true;
+      if (InO(d)) cand.needs_shrink = true;
+    }
+    if (locked) {
+      if (is_point) {
+        ++stats_.rejected_locked;
+        RejectPoint(cand.point_slot);
+      }
+      cand.conflict.clear();
+      cand.needs_shrink = false;
+      continue;
+    }
+    any_shrink = any_shrink || cand.needs_shrink;
+    cand.insertable = true;
+  }
+  stats_.insert_ns += NowNs() - t;
+
+  // Phase B: shrink O over E = D plus vertex rings, defer what stays in O.
+  t = NowNs();
+  if (any_shrink) {
+    // One shrink over the union of the regions E of all points in O.
+    const std::uint32_t region_stamp = NewStamp();
+    std::vector<Cell> region;
+    std::vector<Cell> targets;
+    for (Candidate& cand : *candidates) {
+      if (!cand.insertable || !cand.needs_shrink) continue;
+      int rings = options_.shrink_rings;
+      if (cand.point_slot != kNoSlot) {
+        rings = std::min<int>(options_.max_shrink_rings,
+                              rings + static_cast<int>(points_[cand.point_slot].attempts));
+      }
+      VertexRingRegion(cand.conflict, rings, region_stamp, &region);
+      for (const Cell& d : cand.conflict) {
+        if (InO(d)) targets.push_back(d);
+      }
+    }
+    Shrink(region_stamp, targets);
+  }
+  std::vector<std::uint32_t> next_pending;
+  std::vector<Cell> destroyed;
+  for (Candidate& cand : *candidates) {
+    if (!cand.insertable) continue;
+    const bool in_o = std::any_of(cand.conflict.begin(), cand.conflict.end(),
+                                  [](const Cell& d) { return InO(d); });
+    if (in_o) {
+      cand.insertable = false;
+      if (cand.point_slot == kNoSlot) {
+        pending_steiner_.push_back(cand);
+      } else {
+        ++points_[cand.point_slot].attempts;
+        ++stats_.points_deferred;
+        next_pending.push_back(cand.point_slot);
+      }
+      continue;
+    }
+    destroyed.insert(destroyed.end(), cand.conflict.begin(), cand.conflict.end());
+  }
+  pending_ = std::move(next_pending);
+  stats_.shrink_ns += NowNs() - t;
+
+  // Phase C: untrace every ray contributing to a cell about to be destroyed.
+  t = NowNs();
+  const AffectedRays affected = CollectAffectedRays(destroyed);
+  UndoAffected(affected);
+  stats_.trace_ns += NowNs() - t;
+
+  // Cells shrunk out of O but about to be destroyed must not seed growing.
+  const std::uint32_t doomed = NewStamp();
+  for (const Cell& d : destroyed) d->info().stamp = doomed;
+  shrunk_.erase(std::remove_if(shrunk_.begin(), shrunk_.end(),
+                               [doomed](const Cell& c) { return c->info().stamp == doomed; }),
+                shrunk_.end());
+
+  // Phase D: insert. Cells of D not yet destroyed stay valid: only D cells
+  // and cells created in this batch can be in later conflict zones.
+  t = NowNs();
+  std::vector<std::uint32_t> new_rays;
+  Cell insert_hint = hint;
+  for (Candidate& cand : *candidates) {
+    if (!cand.insertable) continue;
+    Dt::Locate_type lt;
+    int li = 0;
+    int lj = 0;
+    const Cell c = dt_.locate(cand.position, lt, li, lj, insert_hint);
+    if (lt == Dt::VERTEX) {
+      if (cand.point_slot != kNoSlot) {
+        ++stats_.rejected_duplicate;
+        RejectPoint(cand.point_slot);
+      }
+      continue;
+    }
+    const Vertex v = dt_.insert(cand.position, lt, c, li, lj);
+    AssignIdsAround(v, 0);
+    FinishInsertedVertex(v, cand);
+    if (cand.point_slot != kNoSlot) {
+      const PointRecord& rec = points_[cand.point_slot];
+      new_rays.insert(new_rays.end(), rec.rays.begin(), rec.rays.end());
+    }
+    insert_hint = v->cell();
+  }
+  ++epoch_;
+  stats_.insert_ns += NowNs() - t;
+
+  // Phase E: retrace the affected rays, trace the new ones.
+  t = NowNs();
+  RedoAffected(affected);
+  for (std::uint32_t r : new_rays) {
+    if (TraceRay(r)) ++stats_.rays_traced;
+  }
+  stats_.trace_ns += NowNs() - t;
+}
+
+CarverStats Carver::Impl::Update(const MapUpdate& update) {
+  const std::int64_t start = NowNs();
+  stats_ = CarverStats();
+  ++update_counter_;
+  dirty_.clear();
+  shrunk_.clear();
+  update_cameras_.clear();
+
+  std::int64_t t = NowNs();
+  std::vector<Candidate> candidates;
+  for (const MapCamera& camera : update.cameras) AddCamera(camera, &candidates);
+  for (Candidate& c : pending_steiner_) {
+    c.conflict.clear();
+    c.needs_shrink = false;
+    c.insertable = false;
+    candidates.push_back(std::move(c));
+  }
+  pending_steiner_.clear();
+  for (std::uint32_t slot : pending_) {
+    Candidate cand;
+    cand.position = points_[slot].position;
+    cand.point_slot = slot;
+    candidates.push_back(std::move(cand));
+    ++stats_.points_retried;
+  }
+  pending_.clear();
+  for (const MapPoint& point : update.points) AddPoint(point, &candidates);
+  stats_.insert_ns += NowNs() - t;
+
+  if (dt_.dimension() < 3) {
+    t = NowNs();
+    BootstrapInsert(&candidates);
+    stats_.insert_ns += NowNs() - t;
+    t = NowNs();
+    if (dt_.dimension() == 3) {
+      for (std::uint32_t r = 0; r < rays_.size(); ++r) {
+        if (rays_[r].state == RayState::kIdle && TraceRay(r)) ++stats_.rays_traced;
+      }
+    }
+    stats_.trace_ns += NowNs() - t;
+  } else if (!candidates.empty()) {
+    InsertBatch(&candidates);
+  }
+
+  t = NowNs();
+  if (dt_.dimension() == 3) Grow();
+  stats_.grow_ns += NowNs() - t;
+
+  t = NowNs();
+  if (options_.retirement_enabled && dt_.dimension() == 3) Retire(false);
+  stats_.retire_ns += NowNs() - t;
+
+  stats_.total_ns = NowNs() - start;
+  AddCounts(stats_, &totals_);
+  CarverStats out = stats_;
+  out.cells = dt_.number_of_finite_cells();
+  out.vertices = dt_.number_of_vertices();
+  out.o_cells = o_cells_;
+  out.surface_triangles = boundary_.size();
+  out.live_rays = live_rays_;
+  out.pending_points = pending_.size();
+  return out;
+}
+
+void Carver::Impl::RetireAll() {
+  if (dt_.dimension() < 3) return;
+  stats_ = CarverStats();
+  Retire(true);
+  AddCounts(stats_, &totals_);
+}
+
+Carver::Carver(const CarverOptions& options, RetiredSurfaceSink* sink)
+    : impl_(std::make_unique<Impl>(options, sink)) {}
+Carver::~Carver() = default;
+CarverStats Carver::Update(const MapUpdate& update) { return impl_->Update(update); }
+void Carver::ExtractLiveMesh(TriangleMesh* mesh) const { impl_->ExtractLiveMesh(mesh); }
+void Carver::RetireAll() { impl_->RetireAll(); }
+std::uint64_t Carver::CountCriticalArtifacts() const { return impl_->CountCriticalArtifacts(); }
+std::string Carver::CheckInvariants() const { return impl_->CheckInvariants(); }
+const CarverOptions& Carver::options() const { return impl_->options(); }
+CarverStats Carver::totals() const { return impl_->totals(); }
+
+}  // namespace edgecarve

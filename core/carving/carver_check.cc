@@ -1,0 +1,178 @@
+// Brute-force self checks and the critical-artifact counter (whole-
+// triangulation scans: tests and evaluation only).
+#include <cmath>
+#include <sstream>
+
+#include "core/carving/carver_impl_internal.h"
+
+namespace edgecarve {
+
+using carving_internal::kInO;
+using carving_internal::kLocked;
+using carving_internal::kRetired;
+using carving_internal::WalkStep;
+
+std::string Carver::Impl::CheckInvariants() const {
+  std::ostringstream problems;
+  if (dt_.dimension() < 3) return "";
+  if (!dt_.is_valid()) problems << "CGAL is_valid() failed; ";
+
+  // Votes and traversal counts recomputed from every traced ray.
+  struct Expected {
+    std::int64_t vote = 0;
+    std::uint32_t traversals = 0;
+  };
+  std::unordered_map<std::uint64_t, Expected> expected;
+  std::vector<WalkStep> path;
+  std::uint64_t traced = 0;
+  for (std::uint32_t r = 0; r < rays_.size(); ++r) {
+    const RayRecord& ray = rays_[r];
+    if (ray.state != RayState::kTraced) continue;
+    ++traced;
+    const CameraRecord& cam = cameras_[ray.camera];
+    const PointRecord& pt = points_[ray.point];
+    const Cell start = carving_internal::LocatePerturbed(dt_, cam.center, Cell());
+    if (!cam.alive || pt.state != PointState::kInserted ||
+        !carving_internal::WalkToVertex(dt_, start, cam.center, pt.vertex, &path)) {
+      problems << "traced ray " << r << " no longer walks; ";
+      continue;
+    }
+    const std::uint64_t entry =
+        (static_cast<std::uint64_t>(r) << 32) | (ray.generation & kEntryGenerationMask);
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      const Cell c = path[k].cell;
+      Expected& e = expected[c->info().id];
+      e.vote += w1_;
+      ++e.traversals;
+      const auto& list = c->info().rays;
+      const std::uint64_t coded = entry | EntryStepCode(path[k].entry, path[k].exit);
+      if (std::find(list.begin(), list.end(), coded) == list.end()) {
+        problems << "ray " << r << " missing from cell " << c->info().id << " ray list; ";
+      }
+      if (k == 0 || k + 1 == path.size()) continue;
+      for (int j = 0; j < 4; ++j) {
+        if (j == path[k].entry || j == path[k].exit) continue;
+        const Cell n = c->neighbor(j);
+        if (dt_.is_infinite(n)) continue;
+        expected[n->info().id].vote += w2_;
+        for (int l = 0; l < 4; ++l) {
+          const Cell m = n->neighbor(l);
+          if (m == c || dt_.is_infinite(m)) continue;
+          expected[m->info().id].vote += w3_;
+        }
+      }
+    }
+  }
+  if (traced != live_rays_ - [&] {
+        std::uint64_t idle = 0;
+        for (const RayRecord& ray : rays_) idle += ray.state == RayState::kIdle;
+        return idle;
+      }()) {
+    problems << "live ray count mismatch; ";
+  }
+
+  std::uint64_t o_count = 0;
+  std::unordered_set<std::uint64_t> ids;
+  std::unordered_set<std::uint64_t> boundary;
+  int vote_errors = 0;
+  for (auto c = dt_.finite_cells_begin(); c != dt_.finite_cells_end(); ++c) {
+    const auto& info = c->info();
+    if (info.id == 0 || !ids.insert(info.id).second) problems << "bad or repeated cell id; ";
+    const auto it = expected.find(info.id);
+    const Expected e = it == expected.end() ? Expected() : it->second;
+    if ((e.vote != info.vote || e.traversals != info.traversals) && vote_errors++ < 5) {
+      problems << "cell " << info.id << " vote " << info.vote << "/" << info.traversals
+               << " expected " << e.vote << "/" << e.traversals << "; ";
+    }
+    if (info.vote < 0) problems << "negative vote; ";
+    if (info.flags & kInO) {
+      if (!(info.flags & kRetired)) ++o_count;
+      for (int i = 0; i < 4; ++i) {
+        const Cell n = c->neighbor(i);
+        if (!InO(n) && !(info.flags & kRetired) && !(n->info().flags & kRetired)) {
+          boundary.insert(info.id * 4 + static_cast<std::uint64_t>(i));
+        }
+      }
+    }
+  }
+  // Lock rule: a changeable cell shares no vertex with a retired cell.
+  std::unordered_set<std::uint64_t> retired_vertices;
+  for (auto c = dt_.finite_cells_begin(); c != dt_.finite_cells_end(); ++c) {
+    if (!(c->info().flags & kRetired)) continue;
+    for (int i = 0; i < 4; ++i) retired_vertices.insert(c->vertex(i)->info().key);
+  }
+  for (auto c = dt_.finite_cells_begin(); c != dt_.finite_cells_end(); ++c) {
+    if (c->info().flags & (kLocked | kRetired)) continue;
+    for (int i = 0; i < 4; ++i) {
+      if (retired_vertices.count(c->vertex(i)->info().key)) {
+        problems << "unlocked cell " << c->info().id << " touches retired space; ";
+        break;
+      }
+    }
+  }
+  if (o_count != o_cells_) problems << "O count " << o_cells_ << " vs " << o_count << "; ";
+  if (boundary.size() != boundary_.size()) {
+    problems << "boundary size " << boundary_.size() << " vs " << boundary.size() << "; ";
+  }
+  for (const auto& [key, facet] : boundary_) {
+    if (boundary.count(key) == 0) problems << "stale boundary facet " << key << "; ";
+    if (facet.first->info().id * 4 + static_cast<std::uint64_t>(facet.second) != key) {
+      problems << "boundary key mismatch; ";
+    }
+  }
+  return problems.str();
+}
+
+std::uint64_t Carver::Impl::CountCriticalArtifacts() const {
+  if (dt_.dimension() < 3) return 0;
+  const double max_angle = options_.artifact_angle_deg * M_PI / 180.0;
+  const double range_sq = options_.max_ray_length_m * options_.max_ray_length_m;
+  std::vector<Eigen::Vector3d> cams;
+  for (const CameraRecord& c : cameras_) {
+    if (c.alive) cams.emplace_back(c.center.x(), c.center.y(), c.center.z());
+  }
+  auto candidate = [&](Cell c) {
+    return !dt_.is_infinite(c) && !InO(c) && c->info().traversals > 0 &&
+           !(c->info().flags & kRetired);
+  };
+  auto critical_edge = [&](const Point& pa, const Point& pb) {
+    const Eigen::Vector3d a(pa.x(), pa.y(), pa.z());
+    const Eigen::Vector3d b(pb.x(), pb.y(), pb.z());
+    const Eigen::Vector3d mid = 0.5 * (a + b);
+    for (const Eigen::Vector3d& c : cams) {
+      if ((mid - c).squaredNorm() > range_sq) continue;
+      const Eigen::Vector3d da = a - c;
+      const Eigen::Vector3d db = b - c;
+      const double angle = std::atan2(da.cross(db).norm(), da.dot(db));
+      if (angle > max_angle) return true;
+    }
+    return false;
+  };
+  std::unordered_set<std::uint64_t> seen;
+  std::uint64_t count = 0;
+  std::vector<Cell> stack;
+  for (auto it = dt_.finite_cells_begin(); it != dt_.finite_cells_end(); ++it) {
+    const Cell start = it;
+    if (!candidate(start) || seen.count(start->info().id)) continue;
+    bool critical = false;
+    stack.assign(1, start);
+    seen.insert(start->info().id);
+    while (!stack.empty()) {
+      const Cell c = stack.back();
+      stack.pop_back();
+      for (int i = 0; i < 4 && !critical; ++i) {
+        for (int j = i + 1; j < 4 && !critical; ++j) {
+          critical = critical_edge(c->vertex(i)->point(), c->vertex(j)->point());
+        }
+      }
+      for (int i = 0; i < 4; ++i) {
+        const Cell n = c->neighbor(i);
+        if (candidate(n) && seen.insert(n->info().id).second) stack.push_back(n);
+      }
+    }
+    if (critical) ++count;
+  }
+  return count;
+}
+
+}  // namespace edgecarve

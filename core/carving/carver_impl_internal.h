@@ -1,0 +1,197 @@
+// State and stages of Carver (core/carving/carver.h). Internal.
+//
+// Vote invariant kept exactly at the end of every stage: each finite cell's
+// vote and traversal count equal the sum of the contributions of the live
+// (traced) rays walked in the current triangulation. Before cells are
+// destroyed (insertion, vertex removal) every ray that contributed to them
+// is untraced by re-walking it in the unchanged triangulation; afterwards it
+// is retraced. A ray's contributions reach at most two facet steps from its
+// traversed cells, so the affected rays are those indexed (cell -> ray list)
+// in the 2-ring of the destroyed cells.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "core/carving/carver.h"
+#include "core/carving/carver_types_internal.h"
+#include "core/carving/ray_walk_internal.h"
+
+namespace edgecarve {
+
+using carving_internal::Cell;
+using carving_internal::Dt;
+using carving_internal::Point;
+using carving_internal::Vertex;
+
+// A cell's ray-list entry: ray slot (32 bits), the walk's entry and exit
+// facet in that cell (3 bits each, +1, 0 = none), ray generation (26 bits).
+inline constexpr int kEntryCodeShift = 26;
+inline constexpr std::uint64_t kEntryGenerationMask = (std::uint64_t{1} << kEntryCodeShift) - 1;
+inline std::uint64_t EntryStepCode(int entry, int exit) {
+  return static_cast<std::uint64_t>(((entry + 1) << 3) | (exit + 1)) << kEntryCodeShift;
+}
+
+struct CameraRecord {
+  CameraId id = 0;
+  Point center{0.0, 0.0, 0.0};
+  std::vector<std::uint64_t> rays;  // (ray slot << 32 | incarnation); stale entries skipped
+  Cell cached_cell;
+  std::uint64_t cache_epoch = 0;  // cached_cell valid while equal to Impl::epoch_
+  bool alive = false;
+};
+
+enum class PointState : std::uint8_t { kFree, kPending, kInserted };
+
+struct PointRecord {
+  PointId id = 0;
+  Point position{0.0, 0.0, 0.0};
+  Vertex vertex;
+  std::vector<CameraId> cameras;  // rays to create at insertion (ids: slots get reused)
+  std::vector<std::uint32_t> rays;
+  std::uint32_t attempts = 0;  // deferrals so far
+  PointState state = PointState::kFree;
+};
+
+enum class RayState : std::uint8_t { kFree, kIdle, kTraced };
+
+struct RayRecord {
+  std::uint32_t camera = 0;
+  std::uint32_t point = 0;
+  std::uint32_t generation = 0;   // bumped at every untrace: stales cell ray-list entries
+  std::uint32_t incarnation = 0;  // bumped at every reuse of the slot
+  std::uint32_t mark = 0;
+  RayState state = RayState::kFree;
+};
+
+struct AffectedRays {
+  std::vector<std::uint32_t> full;  // ray slots to untrace now and retrace after
+};
+
+// A point or Steiner point waiting for insertion in this update.
+struct Candidate {
+  Point position{0.0, 0.0, 0.0};
+  std::uint32_t point_slot = carving_internal::kNoSlot;  // kNoSlot: Steiner
+  std::uint64_t steiner_key = 0;
+  std::vector<Cell> conflict;  // D in the pre-insertion triangulation
+  bool needs_shrink = false;
+  bool insertable = false;
+};
+
+class Carver::Impl {
+ public:
+  Impl(const CarverOptions& options, RetiredSurfaceSink* sink);
+
+  CarverStats Update(const MapUpdate& update);
+  void ExtractLiveMesh(TriangleMesh* mesh) const;
+  void RetireAll();
+  std::uint64_t CountCriticalArtifacts() const;
+  std::string CheckInvariants() const;
+
+  const CarverOptions& options() const { return options_; }
+  CarverStats totals() const;
+
+ private:
+  // carver.cc: input, Steiner grid, insertion pipeline.
+  void AddCamera(const MapCamera& camera, std::vector<Candidate>* candidates);
+  void AddPoint(const MapPoint& point, std::vector<Candidate>* candidates);
+  void BootstrapInsert(std::vector<Candidate>* candidates);
+  void InsertBatch(std::vector<Candidate>* candidates);
+  void FinishInsertedVertex(Vertex v, const Candidate& candidate);
+  void AssignIdsAround(Vertex v, std::uint8_t extra_flags);
+  void RejectPoint(std::uint32_t slot);
+  void FreePoint(std::uint32_t slot);
+  std::uint32_t NewStamp() { return ++stamp_; }
+
+  // carver_votes.cc: walks and votes.
+  Cell CameraCell(CameraRecord& camera, Cell hint);
+  bool WalkRay(const RayRecord& ray, std::vector<carving_internal::WalkStep>* path) const;
+  bool TraceRay(std::uint32_t ray_slot);
+  void UntraceRay(std::uint32_t ray_slot);
+  void ApplyPath(const std::vector<carving_internal::WalkStep>& path, int sign,
+                 std::uint64_t ray_entry);
+  void AddVote(Cell cell, std::int64_t delta);
+  void CompactRayList(Cell cell);
+  bool RayEntryLive(std::uint64_t entry) const;
+  AffectedRays CollectAffectedRays(const std::vector<Cell>& destroyed);
+  void UndoAffected(const AffectedRays& affected);  // before cells are destroyed
+  void RedoAffected(const AffectedRays& affected);  // after
+  void SpreadStep(Cell c, int entry, int exit, int sign);
+  std::uint32_t NewRay(std::uint32_t camera_slot, std::uint32_t point_slot);
+  void DeleteRay(std::uint32_t ray_slot);
+  bool CameraEntryLive(std::uint64_t entry) const;
+
+  // carver_manifold.cc: O, its boundary, growing and shrinking.
+  static bool InO(Cell c) { return (c->info().flags & carving_internal::kInO) != 0; }
+  bool IsFinite(Cell c) const { return !dt_.is_infinite(c); }
+  bool CanJoin(Cell c) const;
+  bool CanLeave(Cell c) const;
+  bool SingleCellTest(Cell c, bool adding) const;
+  bool IsRegular(Vertex v) const;
+  void SetO(Cell c, bool in_o);
+  void UpdateBoundaryFacet(Cell c, int i);
+  void Grow();
+  void Shrink(std::uint32_t in_region, const std::vector<Cell>& targets);
+  bool TryGroupChange(Vertex v, bool adding, std::vector<Cell>* changed);
+  void VertexRingRegion(const std::vector<Cell>& seed, int rings, std::uint32_t stamp,
+                        std::vector<Cell>* region);
+
+  // carver_retire.cc
+  void Retire(bool everything);
+  void EmitAndRetire(const std::vector<Cell>& cells);
+  void LockAround(const std::vector<Cell>& retired);
+  void RemoveRetiredVertices(const std::vector<Vertex>& candidates,
+                             const std::vector<std::uint64_t>& bucket_keys);
+  void DeleteFarCameras(bool everything);
+  void BucketAdd(Vertex v);
+  std::uint64_t BucketKeyOf(const Point& p) const;
+
+  // carver_extract.cc
+  void BuildMesh(const std::vector<std::array<Vertex, 3>>& triangles, TriangleMesh* mesh) const;
+  void FacetTriangle(Cell c, int i, std::array<Vertex, 3>* tri) const;
+
+  CarverOptions options_;
+  RetiredSurfaceSink* sink_;
+  Dt dt_;
+  std::int64_t w1_, w2_, w3_, threshold_;
+
+  std::uint64_t next_cell_id_ = 1;
+  std::uint32_t stamp_ = 0;
+  std::uint32_t update_counter_ = 0;
+  std::uint64_t epoch_ = 1;  // bumped whenever cells are destroyed
+
+  std::vector<CameraRecord> cameras_;
+  std::vector<std::uint32_t> free_cameras_;
+  std::unordered_map<CameraId, std::uint32_t> camera_slots_;
+  std::vector<PointRecord> points_;
+  std::vector<std::uint32_t> free_points_;
+  std::unordered_map<PointId, std::uint32_t> point_slots_;
+  std::vector<RayRecord> rays_;
+  std::vector<std::uint32_t> free_rays_;
+  std::uint64_t live_rays_ = 0;
+  std::uint64_t live_points_ = 0;
+  std::vector<std::uint32_t> pending_;         // deferred point slots
+  std::vector<std::uint32_t> update_cameras_;  // camera slots added in this update
+
+  std::unordered_set<std::uint64_t> steiner_keys_;
+  std::vector<Candidate> pending_steiner_;
+  // Live surface: (O cell id * 4 + facet) -> O cell, facet between it and a
+  // non-O cell, neither retired.
+  std::unordered_map<std::uint64_t, std::pair<Cell, int>> boundary_;
+  std::uint64_t o_cells_ = 0;
+  std::unordered_map<std::uint64_t, std::vector<Vertex>> buckets_;
+  Eigen::Vector3d newest_camera_ = Eigen::Vector3d::Zero();
+  bool have_camera_ = false;
+
+  std::vector<Cell> dirty_;   // cells whose vote rose in this update
+  std::vector<Cell> shrunk_;  // cells removed from O in this update
+  CarverStats stats_;
+  CarverStats totals_;
+};
+
+}  // namespace edgecarve

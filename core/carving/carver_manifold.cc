@@ -1,0 +1,287 @@
+// The outside set O: single-cell test, vertex regularity, growing and
+// shrinking (Litvinov & Lhuillier's manifold-preserving operations).
+#include <algorithm>
+#include <queue>
+
+#include "core/carving/carver_impl_internal.h"
+#include "core/carving/manifold_tests_internal.h"
+
+namespace edgecarve {
+namespace {
+
+using carving_internal::kInO;
+using carving_internal::kLocked;
+using carving_internal::kRetired;
+
+struct QueueEntry {
+  std::int64_t vote;
+  std::uint64_t id;
+  Cell cell;
+};
+// Growing: highest vote first, ties by smaller stable id.
+struct GrowOrder {
+  bool operator()(const QueueEntry& a, const QueueEntry& b) const {
+    return a.vote != b.vote ? a.vote < b.vote : a.id > b.id;
+  }
+};
+// Shrinking: lowest vote first, ties by smaller stable id.
+struct ShrinkOrder {
+  bool operator()(const QueueEntry& a, const QueueEntry& b) const {
+    return a.vote != b.vote ? a.vote > b.vote : a.id > b.id;
+  }
+};
+
+}  // namespace
+
+bool Carver::Impl::CanJoin(Cell c) const {
+  if (dt_.is_infinite(c)) return false;
+  const carving_internal::CellInfo& info = c->info();
+  if (info.flags & (kInO | kLocked | kRetired)) return false;
+  if (options_.require_traversal && info.traversals == 0) return false;
+  return info.vote >= threshold_;
+}
+
+bool Carver::Impl::CanLeave(Cell c) const {
+  if (dt_.is_infinite(c)) return false;
+  const carving_internal::CellInfo& info = c->info();
+  if ((info.flags & kInO) == 0 || (info.flags & (kLocked | kRetired))) return false;
+  return !options_.require_traversal || info.traversals > 0;
+}
+
+bool Carver::Impl::SingleCellTest(Cell c, bool adding) const {
+  return carving_internal::SingleCellTest(dt_, c, adding);
+}
+
+bool Carver::Impl::IsRegular(Vertex v) const { return carving_internal::IsRegularVertex(dt_, v); }
+
+void Carver::Impl::UpdateBoundaryFacet(Cell c, int i) {
+  if (dt_.is_infinite(c)) return;
+  const std::uint64_t key = c->info().id * 4 + static_cast<std::uint64_t>(i);
+  const Cell n = c->neighbor(i);
+  const bool on =
+      InO(c) && !InO(n) && !(c->info().flags & kRetired) && !(n->info().flags & kRetired);
+  if (on) {
+    boundary_[key] = {c, i};
+  } else {
+    boundary_.erase(key);
+  }
+}
+
+void Carver::Impl::SetO(Cell c, bool in_o) {
+  if (in_o) {
+    c->info().flags |= kInO;
+    ++o_cells_;
+    ++stats_.cells_added_to_o;
+  } else {
+    c->info().flags &= static_cast<std::uint8_t>(~kInO);
+    --o_cells_;
+    ++stats_.cells_removed_from_o;
+    shrunk_.push_back(c);
+  }
+  for (int i = 0; i < 4; ++i) {
+    UpdateBoundaryFacet(c, i);
+    const Cell n = c->neighbor(i);
+    UpdateBoundaryFacet(n, n->index(c));
+  }
+}
+
+// Adds (or removes) every changeable cell at v at once, kept only if v and
+// every vertex of those cells stay regular.
+bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* changed) {
+  static thread_local std::vector<Cell> cells;
+  cells.clear();
+  dt_.incident_cells(v, std::back_inserter(cells));
+  std::vector<Cell> group;
+  for (const Cell& c : cells) {
+    if (adding ? CanJoin(c) : CanLeave(c)) group.push_back(c);
+  }
+  if (group.empty()) return false;
+  for (const Cell& c : group) c->info().flags ^= kInO;
+  std::vector<Vertex> to_check;
+  for (const Cell& c : group) {
+    for (int i = 0; i < 4; ++i) {
+      const Vertex w = c->vertex(i);
+      if (std::find(to_check.begin(), to_check.end(), w) == to_check.end()) to_check.push_back(w);
+    }
+  }
+  bool ok = true;
+  for (const Vertex& w : to_check) {
+    if (!IsRegular(w)) {
+      ok = false;
+      break;
+    }
+  }
+  for (const Cell& c : group) c->info().flags ^= kInO;
+  if (!ok) return false;
+  for (const Cell& c : group) SetO(c, adding);
+  changed->insert(changed->end(), group.begin(), group.end());
+  return true;
+}
+
+void Carver::Impl::Grow() {
+  std::priority_queue<QueueEntry, std::vector<QueueEntry>, GrowOrder> queue;
+  auto push = [&](Cell c) {
+    if (CanJoin(c)) queue.push({c->info().vote, c->info().id, c});
+  };
+  auto has_o_neighbour = [](Cell c) {
+    for (int i = 0; i < 4; ++i) {
+      if (InO(c->neighbor(i))) return true;
+    }
+    return false;
+  };
+  for (const Cell& c : dirty_) {
+    if (has_o_neighbour(c)) push(c);
+  }
+  for (const Cell& c : shrunk_) {
+    if (dt_.is_infinite(c)) continue;
+    push(c);
+    for (int i = 0; i < 4; ++i) {
+      if (has_o_neighbour(c->neighbor(i))) push(c->neighbor(i));
+    }
+  }
+  // Seeds for new components: the cells of this update's cameras.
+  for (std::uint32_t slot : update_cameras_) {
+    CameraRecord& cam = cameras_[slot];
+    if (!cam.alive) continue;
+    const Cell c = CameraCell(cam, Cell());
+    if (c != Cell()) push(c);
+  }
+  std::vector<Cell> failed;
+  auto run = [&]() {
+    while (!queue.empty()) {
+      const Cell c = queue.top().cell;
+      queue.pop();
+      if (!CanJoin(c)) continue;
+      if (SingleCellTest(c, true)) {
+        SetO(c, true);
+        for (int i = 0; i < 4; ++i) push(c->neighbor(i));
+      } else {
+        failed.push_back(c);
+      }
+    }
+  };
+  run();
+  // Several at once around the vertices of cells the single test refused.
+  std::vector<Vertex> vertices;
+  for (const Cell& c : failed) {
+    if (!CanJoin(c)) continue;
+    for (int i = 0; i < 4; ++i) vertices.push_back(c->vertex(i));
+  }
+  auto key_less = [](const Vertex& a, const Vertex& b) {
+    return a->info().kind != b->info().kind ? a->info().kind < b->info().kind
+                                            : a->info().key < b->info().key;
+  };
+  std::sort(vertices.begin(), vertices.end(), key_less);
+  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  std::vector<Cell> changed;
+  for (const Vertex& v : vertices) {
+    if (dt_.is_infinite(v)) continue;
+    TryGroupChange(v, true, &changed);
+  }
+  failed.clear();
+  for (const Cell& c : changed) {
+    for (int i = 0; i < 4; ++i) push(c->neighbor(i));
+  }
+  run();
+}
+
+void Carver::Impl::VertexRingRegion(const std::vector<Cell>& seed, int rings, std::uint32_t stamp,
+                                    std::vector<Cell>* region) {
+  std::vector<Cell> frontier = seed;
+  for (const Cell& c : seed) {
+    if (c->info().stamp == stamp) continue;
+    c->info().stamp = stamp;
+    region->push_back(c);
+  }
+  std::vector<Cell> cells;
+  std::vector<Cell> next;
+  for (int r = 0; r < rings && !frontier.empty(); ++r) {
+    next.clear();
+    for (const Cell& f : frontier) {
+      for (int i = 0; i < 4; ++i) {
+        const Vertex v = f->vertex(i);
+        if (dt_.is_infinite(v)) continue;
+        cells.clear();
+        dt_.incident_cells(v, std::back_inserter(cells));
+        for (const Cell& c : cells) {
+          if (c->info().stamp == stamp) continue;
+          c->info().stamp = stamp;
+          region->push_back(c);
+          next.push_back(c);
+        }
+      }
+    }
+    frontier.swap(next);
+  }
+}
+
+// Removes cells of the region (cells whose stamp is `in_region`) from O with
+// manifold-preserving steps until no cell of `targets` is in O or nothing
+// more can be removed. Peels outward from the targets, so cells far from
+// them stay in O when the targets come free early.
+void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targets) {
+  const std::uint32_t target_mark = NewStamp();
+  std::int64_t remaining = 0;
+  for (const Cell& t : targets) {
+    if (t->info().stamp2 == target_mark) continue;
+    t->info().stamp2 = target_mark;
+    if (InO(t)) ++remaining;
+  }
+  if (remaining == 0) return;
+  std::priority_queue<QueueEntry, std::vector<QueueEntry>, ShrinkOrder> queue;
+  std::unordered_set<std::uint64_t> expanded;
+  auto push = [&](Cell c) {
+    if (c->info().stamp == in_region && CanLeave(c)) {
+      queue.push({c->info().vote, c->info().id, c});
+    }
+  };
+  auto remove = [&](Cell c) {
+    SetO(c, false);
+    if (c->info().stamp2 == target_mark) --remaining;
+  };
+  auto run = [&]() {
+    while (!queue.empty() && remaining > 0) {
+      const Cell c = queue.top().cell;
+      queue.pop();
+      if (!CanLeave(c)) continue;
+      if (SingleCellTest(c, false)) {
+        remove(c);
+        for (int i = 0; i < 4; ++i) push(c->neighbor(i));
+      } else if (expanded.insert(c->info().id).second) {
+        for (int i = 0; i < 4; ++i) push(c->neighbor(i));
+      }
+    }
+  };
+  for (const Cell& t : targets) push(t);
+  run();
+  if (remaining == 0) return;
+  std::vector<Vertex> vertices;
+  for (const Cell& c : targets) {
+    if (!InO(c)) continue;
+    for (int i = 0; i < 4; ++i) vertices.push_back(c->vertex(i));
+  }
+  std::sort(vertices.begin(), vertices.end(), [](const Vertex& a, const Vertex& b) {
+    return a->info().kind != b->info().kind ? a->info().kind < b->info().kind
+                                            : a->info().key < b->info().key;
+  });
+  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  std::vector<Cell> changed;
+  for (const Vertex& v : vertices) {
+    if (dt_.is_infinite(v)) continue;
+    const std::size_t before = changed.size();
+    if (TryGroupChange(v, false, &changed)) {
+      for (std::size_t k = before; k < changed.size(); ++k) {
+        if (changed[k]->info().stamp2 == target_mark) --remaining;
+      }
+    }
+    if (remaining == 0) return;
+  }
+  expanded.clear();
+  for (const Cell& c : changed) {
+    for (int i = 0; i < 4; ++i) push(c->neighbor(i));
+  }
+  for (const Cell& t : targets) push(t);
+  run();
+}
+
+}  // namespace edgecarve

@@ -1,0 +1,44 @@
+#include "core/carving/carver_options.h"
+
+#include <cmath>
+
+namespace edgecarve {
+
+std::string CarverOptions::Check() const {
+  auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!finite_nonneg(w1) || w1 <= 0.0) return "w1 must be > 0";
+  if (!finite_nonneg(w2)) return "w2 must be >= 0";
+  if (!finite_nonneg(w3)) return "w3 must be >= 0";
+  if (w1 > 1e6 || w2 > 1e6 || w3 > 1e6) return "weights must be <= 1e6";
+  if (!finite_nonneg(free_vote_threshold) || free_vote_threshold <= 0.0) {
+    return "free_vote_threshold must be > 0";
+  }
+  if (!std::isfinite(steiner_step_m) || steiner_step_m <= 0.0) return "steiner_step_m must be > 0";
+  if (!std::isfinite(max_ray_length_m) || max_ray_length_m <= 0.0) {
+    return "max_ray_length_m must be > 0";
+  }
+  if (!std::isfinite(steiner_radius_m) || steiner_radius_m < max_ray_length_m + steiner_step_m) {
+    return "steiner_radius_m must be >= max_ray_length_m + steiner_step_m";
+  }
+  if (steiner_radius_m / steiner_step_m > 200.0) return "steiner_radius_m / steiner_step_m > 200";
+  if (shrink_rings < 0 || max_shrink_rings < shrink_rings || max_shrink_rings > 16) {
+    return "need 0 <= shrink_rings <= max_shrink_rings <= 16";
+  }
+  if (retirement_enabled) {
+    if (!std::isfinite(retire_distance_m) ||
+        retire_distance_m <= steiner_radius_m + steiner_step_m) {
+      return "retire_distance_m must be > steiner_radius_m + steiner_step_m";
+    }
+    if (!std::isfinite(retire_bucket_m) || retire_bucket_m <= 0.0) {
+      return "retire_bucket_m must be > 0";
+    }
+  }
+  if (max_points == 0 || max_cells == 0) return "max_points and max_cells must be > 0";
+  if (!std::isfinite(artifact_angle_deg) || artifact_angle_deg <= 0.0 ||
+      artifact_angle_deg >= 180.0) {
+    return "artifact_angle_deg must be in (0, 180)";
+  }
+  return "";
+}
+
+}  // namespace edgecarve

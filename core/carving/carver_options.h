@@ -1,0 +1,62 @@
+// Tunables of the carving back-end (core/carving/carver.h).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace edgecarve {
+
+struct CarverOptions {
+  // Votes (Inverse Cone Heuristic, IROS 2015 section III.C), in units of one
+  // traversal. Stored as integers in 1/1000 units, so they are rounded to
+  // 0.001.
+  double w1 = 1.0;                   // each cell a viewing ray traverses
+  double w2 = 0.8;                   // its lateral neighbours (not entry/exit facet)
+  double w3 = 0.2;                   // the neighbours of those (paper: w2 / 4)
+  bool inverse_cone_enabled = true;  // false: traversed cells get w1 only
+  double free_vote_threshold = 1.0;  // a cell is free space when vote >= this (votes)
+  // A cell may join or leave O only when at least one ray traversed it.
+  bool require_traversal = true;
+
+  // Steiner points: a sparse set of grid points around the cameras, so every
+  // ray stays inside the triangulation.
+  double steiner_step_m = 10.0;    // grid spacing (m)
+  double steiner_radius_m = 60.0;  // grid points within this distance of a camera (m)
+
+  // Viewing rays longer than this are not used; a point with no usable ray
+  // is rejected (m).
+  double max_ray_length_m = 40.0;
+
+  // Shrinking before insertion: region E = conflict zone D plus this many
+  // vertex rings; each retry of a deferred point adds one ring, up to
+  // max_shrink_rings.
+  int shrink_rings = 1;
+  int max_shrink_rings = 4;
+
+  // Retirement of space far from the newest camera: cells whose vertices are
+  // all farther than retire_distance_m are frozen into the sink and released.
+  // Must exceed steiner_radius_m + steiner_step_m so no future ray reaches
+  // them on a drive that does not come back.
+  bool retirement_enabled = true;
+  double retire_distance_m = 100.0;  // (m)
+  double retire_bucket_m = 16.0;     // size of the vertex buckets scanned for retirement (m)
+
+  // Caps: new points are rejected (and counted) once the live triangulation
+  // holds this many points or cells.
+  std::uint64_t max_points = 5'000'000;
+  std::uint64_t max_cells = 40'000'000;
+
+  // Mesh output: drop triangles with a Steiner vertex (then split vertices
+  // whose remaining triangles form several fans, so the output stays manifold).
+  bool exclude_steiner_triangles = true;
+
+  // Critical-artifact counter: a component of traversed, non-O cells is
+  // critical when one of its edges subtends more than this angle at a camera
+  // centre within max_ray_length_m (degrees).
+  double artifact_angle_deg = 5.0;
+
+  // Empty when valid, else the reason.
+  std::string Check() const;
+};
+
+}  // namespace edgecarve

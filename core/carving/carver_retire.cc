@@ -1,0 +1,239 @@
+// Retirement: freezing far space into the sink and releasing it.
+//
+// Seam rule: every cell sharing a vertex with a retired cell is locked (its
+// O-status never changes again; vertices of retired cells carry
+// near_retired, and new cells with such a vertex are born locked). The
+// single-cell test of a changeable cell looks only at cells incident to its
+// vertices, and a several-at-once step only changes changeable cells and
+// checks the regularity of their vertices, so no test ever sees retired
+// space, whose cells may be replaced by filler cells when vertices are
+// removed. A boundary facet is emitted when its first cell retires; both its
+// cells are frozen by then, so no later live mesh contains or contradicts it.
+#include <algorithm>
+#include <cmath>
+
+#include "core/carving/carver_impl_internal.h"
+
+namespace edgecarve {
+
+using carving_internal::kInO;
+using carving_internal::kLocked;
+using carving_internal::kRetired;
+using carving_internal::VertexKind;
+
+std::uint64_t Carver::Impl::BucketKeyOf(const Point& p) const {
+  const double s = options_.retire_bucket_m;
+  auto field = [s](double v) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / s)) + (1 << 20)) &
+           0x1FFFFF;
+  };
+  return (field(p.x()) << 42) | (field(p.y()) << 21) | field(p.z());
+}
+
+void Carver::Impl::BucketAdd(Vertex v) {
+  if (!options_.retirement_enabled) return;
+  buckets_[BucketKeyOf(v->point())].push_back(v);
+}
+
+void Carver::Impl::EmitAndRetire(const std::vector<Cell>& cells) {
+  if (cells.empty()) return;
+  const std::uint32_t batch = NewStamp();
+  for (const Cell& c : cells) c->info().stamp = batch;
+  std::vector<std::array<Vertex, 3>> triangles;
+  for (const Cell& x : cells) {
+    for (int i = 0; i < 4; ++i) {
+      const Cell n = x->neighbor(i);
+      const bool n_retired_before = (n->info().flags & kRetired) != 0;
+      const bool n_in_batch = !dt_.is_infinite(n) && n->info().stamp == batch;
+      if (InO(x) && !InO(n) && !n_retired_before) {
+        triangles.emplace_back();
+        FacetTriangle(x, i, &triangles.back());
+      } else if (!InO(x) && InO(n) && !n_in_batch && !n_retired_before) {
+        triangles.emplace_back();
+        FacetTriangle(n, n->index(x), &triangles.back());
+      }
+    }
+  }
+  for (const Cell& x : cells) {
+    x->info().flags |= kRetired;
+    if (InO(x)) --o_cells_;  // o_cells_ counts live O cells
+  }
+  for (const Cell& x : cells) {
+    for (int i = 0; i < 4; ++i) {
+      UpdateBoundaryFacet(x, i);
+      const Cell n = x->neighbor(i);
+      UpdateBoundaryFacet(n, n->index(x));
+    }
+  }
+  stats_.cells_retired += cells.size();
+  if (triangles.empty()) return;
+  TriangleMesh chunk;
+  BuildMesh(triangles, &chunk);
+  stats_.triangles_emitted += chunk.triangles.size();
+  if (sink_ != nullptr && !chunk.triangles.empty()) sink_->Append(chunk);
+}
+
+void Carver::Impl::LockAround(const std::vector<Cell>& retired) {
+  std::vector<Cell> around;
+  for (const Cell& c : retired) {
+    for (int i = 0; i < 4; ++i) {
+      const Vertex v = c->vertex(i);
+      if (dt_.is_infinite(v) || v->info().near_retired) continue;
+      v->info().near_retired = true;
+      around.clear();
+      dt_.incident_cells(v, std::back_inserter(around));
+      for (const Cell& d : around) {
+        if (!dt_.is_infinite(d) && !(d->info().flags & kRetired)) d->info().flags |= kLocked;
+      }
+    }
+  }
+}
+
+void Carver::Impl::DeleteFarCameras(bool everything) {
+  const double d2max = options_.retire_distance_m * options_.retire_distance_m;
+  for (std::uint32_t slot = 0; slot < cameras_.size(); ++slot) {
+    CameraRecord& cam = cameras_[slot];
+    if (!cam.alive) continue;
+    const Eigen::Vector3d c(cam.center.x(), cam.center.y(), cam.center.z());
+    if (!everything && (c - newest_camera_).squaredNorm() <= d2max) continue;
+    for (std::uint64_t entry : cam.rays) {
+      if (!CameraEntryLive(entry)) continue;
+      const auto r = static_cast<std::uint32_t>(entry >> 32);
+      auto& list = points_[rays_[r].point].rays;
+      list.erase(std::remove(list.begin(), list.end(), r), list.end());
+      DeleteRay(r);
+    }
+    camera_slots_.erase(cam.id);
+    cam = CameraRecord();
+    free_cameras_.push_back(slot);
+  }
+}
+
+void Carver::Impl::RemoveRetiredVertices(const std::vector<Vertex>& candidates,
+                                         const std::vector<std::uint64_t>& bucket_keys) {
+  std::vector<Vertex> removable;
+  std::vector<Cell> destroyed;
+  std::vector<Cell> around;
+  for (const Vertex& v : candidates) {
+    around.clear();
+    dt_.incident_cells(v, std::back_inserter(around));
+    const bool all_retired = std::all_of(around.begin(), around.end(), [&](const Cell& c) {
+      return dt_.is_infinite(c) || (c->info().flags & kRetired);
+    });
+    if (!all_retired) continue;
+    removable.push_back(v);
+    destroyed.insert(destroyed.end(), around.begin(), around.end());
+  }
+  if (removable.empty()) return;
+  for (const Vertex& v : removable) v->info().doomed = true;
+  for (std::uint64_t key : bucket_keys) {
+    auto& list = buckets_[key];
+    list.erase(
+        std::remove_if(list.begin(), list.end(), [](const Vertex& v) { return v->info().doomed; }),
+        list.end());
+    if (list.empty()) buckets_.erase(key);
+  }
+  // Rays of removed points go for good; rays through destroyed cells are
+  // untraced now and retraced in the new cells.
+  for (const Vertex& v : removable) {
+    if (v->info().kind != VertexKind::kPoint) continue;
+    PointRecord& pt = points_[v->info().slot];
+    for (std::uint32_t r : pt.rays) DeleteRay(r);
+    pt.rays.clear();
+  }
+  const AffectedRays affected = CollectAffectedRays(destroyed);
+  UndoAffected(affected);
+  std::vector<Cell> fresh;
+  for (const Vertex& v : removable) {
+    if (v->info().kind == VertexKind::kPoint) {
+      FreePoint(v->info().slot);
+    } else {
+      steiner_keys_.erase(v->info().key);
+    }
+    fresh.clear();
+    dt_.remove_and_give_new_cells(v, std::back_inserter(fresh));
+    for (const Cell& c : fresh) {
+      c->info() = carving_internal::CellInfo();
+      c->info().id = next_cell_id_++;
+      // Retired too when infinite: a facet already emitted between a
+      // retired cell and a locked O cell may now face this cell.
+      c->info().flags = kRetired;
+    }
+    ++stats_.vertices_removed;
+  }
+  ++epoch_;
+  RedoAffected(affected);
+}
+
+void Carver::Impl::Retire(bool everything) {
+  if (!have_camera_) return;
+  DeleteFarCameras(everything);
+  const double d = options_.retire_distance_m;
+  const double d2 = d * d;
+  auto far = [&](const Point& p) {
+    return everything || (Eigen::Vector3d(p.x(), p.y(), p.z()) - newest_camera_).squaredNorm() > d2;
+  };
+  // Deferred points that drifted out of reach are abandoned (counted).
+  std::vector<std::uint32_t> keep;
+  for (std::uint32_t slot : pending_) {
+    if (far(points_[slot].position)) {
+      ++stats_.deferred_dropped;
+      FreePoint(slot);
+    } else {
+      keep.push_back(slot);
+    }
+  }
+  pending_ = std::move(keep);
+  std::vector<Candidate> keep_steiner;
+  for (Candidate& c : pending_steiner_) {
+    if (far(c.position)) {
+      steiner_keys_.erase(c.steiner_key);
+    } else {
+      keep_steiner.push_back(std::move(c));
+    }
+  }
+  pending_steiner_ = std::move(keep_steiner);
+
+  // Far vertices, from the buckets lying entirely beyond the distance.
+  const double s = options_.retire_bucket_m;
+  std::vector<std::uint64_t> bucket_keys;
+  for (const auto& [key, list] : buckets_) {
+    const auto unpack = [](std::uint64_t f) {
+      return static_cast<double>(static_cast<std::int64_t>(f & 0x1FFFFF) - (1 << 20));
+    };
+    const Eigen::Vector3d lo(unpack(key >> 42) * s, unpack(key >> 21) * s, unpack(key) * s);
+    const Eigen::Vector3d hi = lo + Eigen::Vector3d::Constant(s);
+    const Eigen::Vector3d nearest = newest_camera_.cwiseMax(lo).cwiseMin(hi);
+    if (everything || (nearest - newest_camera_).squaredNorm() > d2) bucket_keys.push_back(key);
+  }
+  std::sort(bucket_keys.begin(), bucket_keys.end());
+  std::vector<Vertex> far_vertices;
+  for (std::uint64_t key : bucket_keys) {
+    const auto& list = buckets_[key];
+    far_vertices.insert(far_vertices.end(), list.begin(), list.end());
+  }
+  if (far_vertices.empty()) return;
+  const std::uint32_t stamp = NewStamp();
+  std::vector<Cell> to_retire;
+  std::vector<Cell> around;
+  for (const Vertex& v : far_vertices) {
+    around.clear();
+    dt_.incident_cells(v, std::back_inserter(around));
+    for (const Cell& c : around) {
+      if (dt_.is_infinite(c) || c->info().stamp == stamp) continue;
+      c->info().stamp = stamp;
+      if (c->info().flags & kRetired) continue;
+      bool all_far = true;
+      for (int i = 0; i < 4 && all_far; ++i) all_far = far(c->vertex(i)->point());
+      if (all_far) to_retire.push_back(c);
+    }
+  }
+  std::sort(to_retire.begin(), to_retire.end(),
+            [](const Cell& a, const Cell& b) { return a->info().id < b->info().id; });
+  EmitAndRetire(to_retire);
+  LockAround(to_retire);
+  if (everything) return;
+  RemoveRetiredVertices(far_vertices, bucket_keys);
+}
+
+}  // namespace edgecarve

@@ -1,0 +1,76 @@
+// CGAL types of the carving back-end. Internal: included only by
+// core/carving/*.cc and the carving tests, never by public headers.
+#pragma once
+
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_cell_base_with_info_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace edgecarve::carving_internal {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+
+inline constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
+
+// Cell flags.
+inline constexpr std::uint8_t kInO = 1;      // outside set O (carved, free space)
+inline constexpr std::uint8_t kLocked = 2;   // O-status frozen (near retired space)
+inline constexpr std::uint8_t kRetired = 4;  // surface already emitted to the sink
+
+// Votes are integers in units of 1/kVoteScale of one w1 vote, so that
+// tracing and untracing the same ray restores the value bit for bit (float
+// sums would drift with the order of operations).
+inline constexpr std::int64_t kVoteScale = 1000;
+
+struct CellInfo {
+  std::int64_t vote = 0;          // sum of live rays' contributions, kVoteScale units
+  std::uint64_t id = 0;           // stable id from a counter; 0 = fresh from CGAL
+  std::uint32_t traversals = 0;   // live rays whose walk crosses this cell
+  std::uint32_t stamp = 0;        // scratch marker for de-duplicated local sets
+  std::uint32_t stamp2 = 0;       // second scratch marker (nested sets)
+  std::uint32_t dirty_stamp = 0;  // update in which the vote last increased
+  std::uint8_t flags = 0;
+  // (ray slot << 32 | ray generation) of rays that traversed this cell;
+  // entries whose generation no longer matches are stale and compacted lazily.
+  std::vector<std::uint64_t> rays;
+};
+
+enum class VertexKind : std::uint8_t { kUnset = 0, kPoint = 1, kSteiner = 2 };
+
+struct VertexInfo {
+  std::uint64_t key = 0;         // point id, or packed Steiner grid index
+  std::uint32_t slot = kNoSlot;  // point slot (points only)
+  VertexKind kind = VertexKind::kUnset;
+  bool doomed = false;        // about to be removed (retirement)
+  bool near_retired = false;  // incident to a retired cell: its cells are locked
+};
+
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<VertexInfo, K>;
+using Cb = CGAL::Triangulation_cell_base_with_info_3<CellInfo, K,
+                                                     CGAL::Delaunay_triangulation_cell_base_3<K>>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
+using Dt = CGAL::Delaunay_triangulation_3<K, Tds, CGAL::Fast_location>;
+using Cell = Dt::Cell_handle;
+using Vertex = Dt::Vertex_handle;
+
+// Facet i of a positively oriented cell, ordered so that its normal
+// (b - a) x (c - a) points into the cell (toward vertex i).
+inline void FacetTowardInside(int i, int out[3]) {
+  if (i % 2 == 1) {
+    out[0] = (i + 1) & 3;
+    out[1] = (i + 2) & 3;
+    out[2] = (i + 3) & 3;
+  } else {
+    out[0] = (i + 1) & 3;
+    out[1] = (i + 3) & 3;
+    out[2] = (i + 2) & 3;
+  }
+}
+
+}  // namespace edgecarve::carving_internal

@@ -1,0 +1,106 @@
+#include <algorithm>
+
+#include "core/carving/manifold_tests_internal.h"
+
+namespace edgecarve::carving_internal {
+namespace {
+bool InO(Cell c) { return (c->info().flags & kInO) != 0; }
+}  // namespace
+
+// Short-circuited single-tetrahedron test: the count F of facet neighbours
+// on the other side decides which vertex or edge must be checked.
+bool SingleCellTest(const Dt& dt, Cell c, bool adding) {
+  auto other = [&](Cell d) { return adding ? InO(d) : !InO(d); };
+  int f = 0;
+  int fi[4];
+  for (int i = 0; i < 4; ++i) {
+    if (other(c->neighbor(i))) fi[f++] = i;
+  }
+  static thread_local std::vector<Cell> cells;
+  auto vertex_touches = [&](Vertex v) {
+    cells.clear();
+    dt.incident_cells(v, std::back_inserter(cells));
+    return std::any_of(cells.begin(), cells.end(), other);
+  };
+  if (f == 0) {
+    for (int i = 0; i < 4; ++i) {
+      if (vertex_touches(c->vertex(i))) return false;
+    }
+    return true;
+  }
+  if (f == 1) return !vertex_touches(c->vertex(fi[0]));
+  if (f == 2) {
+    auto circ = dt.incident_cells(c, fi[0], fi[1]);
+    const auto done = circ;
+    do {
+      if (other(circ)) return false;
+    } while (++circ != done);
+    return true;
+  }
+  return true;
+}
+
+// v is regular when its link in the boundary of O is empty or one cycle.
+bool IsRegularVertex(const Dt& dt, Vertex v) {
+  static thread_local std::vector<Cell> cells;
+  cells.clear();
+  dt.incident_cells(v, std::back_inserter(cells));
+  bool any_in = false;
+  bool any_out = false;
+  for (const Cell& c : cells) (InO(c) ? any_in : any_out) = true;
+  if (!any_in || !any_out) return true;
+  struct LinkVertex {
+    Vertex v;
+    Vertex n[2];
+    int degree;
+  };
+  static thread_local std::vector<LinkVertex> link;
+  link.clear();
+  auto add_half = [&](Vertex a, Vertex b) {
+    for (LinkVertex& lv : link) {
+      if (lv.v == a) {
+        if (lv.degree >= 2) return false;
+        lv.n[lv.degree++] = b;
+        return true;
+      }
+    }
+    link.push_back({a, {b, Vertex()}, 1});
+    return true;
+  };
+  for (const Cell& c : cells) {
+    if (!InO(c)) continue;
+    const int iv = c->index(v);
+    for (int j = 0; j < 4; ++j) {
+      if (j == iv || InO(c->neighbor(j))) continue;
+      int a = -1;
+      int b = -1;
+      for (int k = 0; k < 4; ++k) {
+        if (k == iv || k == j) continue;
+        (a < 0 ? a : b) = k;
+      }
+      if (!add_half(c->vertex(a), c->vertex(b)) || !add_half(c->vertex(b), c->vertex(a))) {
+        return false;
+      }
+    }
+  }
+  for (const LinkVertex& lv : link) {
+    if (lv.degree != 2) return false;
+  }
+  // One cycle through all link vertices.
+  Vertex prev;
+  Vertex cur = link.front().v;
+  std::size_t steps = 0;
+  do {
+    const LinkVertex* lv = nullptr;
+    for (const LinkVertex& x : link) {
+      if (x.v == cur) lv = &x;
+    }
+    const Vertex next = (lv->n[0] != prev) ? lv->n[0] : lv->n[1];
+    prev = cur;
+    cur = next;
+    ++steps;
+  } while (cur != link.front().v && steps <= link.size());
+  return steps == link.size();
+}
+
+}  // namespace edgecarve::carving_internal

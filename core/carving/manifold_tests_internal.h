@@ -1,0 +1,20 @@
+// Manifold-preservation tests on the outside set O (cells flagged kInO).
+// Internal to core/carving (and its tests and benchmarks).
+#pragma once
+
+#include "core/carving/carver_types_internal.h"
+
+namespace edgecarve::carving_internal {
+
+// Litvinov & Lhuillier's single-tetrahedron test, short-circuited by the
+// number F of facet neighbours on the other side: F = 0 checks all four
+// vertices' incident cells, F = 1 the vertex opposite the shared facet,
+// F = 2 the ring of the edge joining the two opposite vertices, F >= 3
+// nothing. True when adding (or removing) c keeps the boundary of O a
+// 2-manifold. Infinite cells count as outside O.
+bool SingleCellTest(const Dt& dt, Cell c, bool adding);
+
+// True when v's link in the boundary of O is empty or a single cycle.
+bool IsRegularVertex(const Dt& dt, Vertex v);
+
+}  // namespace edgecarve::carving_internal

@@ -1,0 +1,182 @@
+#include "core/carving/carver.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "core/carving/map_export.h"
+#include "core/carving/synthetic_drive.h"
+#include "core/common/error.h"
+#include "core/mesh/mesh_topology.h"
+#include "tests/core/carving/carver_test_support.h"
+
+namespace edgecarve {
+namespace {
+
+CarverOptions SmallOptions() {
+  CarverOptions o;
+  o.max_ray_length_m = 15.0;
+  o.steiner_step_m = 5.0;
+  o.steiner_radius_m = 20.0;
+  o.retire_distance_m = 30.0;
+  o.retire_bucket_m = 8.0;
+  return o;
+}
+
+SyntheticDriveOptions SmallDrive() {
+  SyntheticDriveOptions d;
+  d.points_per_keyframe = 120;
+  d.max_range_m = 14.0;
+  d.min_views = 3;
+  d.max_views = 6;
+  d.street_half_width_m = 5.0;
+  d.facade_height_m = 6.0;
+  d.speed_mps = 10.0;
+  d.keyframe_rate_hz = 10.0;
+  return d;
+}
+
+TEST(CarverOptions, DefaultsValidAndBadValuesNamed) {
+  EXPECT_EQ(CarverOptions().Check(), "");
+  CarverOptions o;
+  o.w1 = 0.0;
+  EXPECT_NE(o.Check().find("w1"), std::string::npos);
+  o = CarverOptions();
+  o.retire_distance_m = o.steiner_radius_m;
+  EXPECT_NE(o.Check().find("retire_distance_m"), std::string::npos);
+  o = CarverOptions();
+  o.steiner_radius_m = o.max_ray_length_m;
+  EXPECT_NE(o.Check().find("steiner_radius_m"), std::string::npos);
+  EXPECT_THROW(Carver{o}, InputError);
+}
+
+TEST(Carver, SyntheticStreetGivesOrientedManifoldAndExactVotes) {
+  Carver carver(SmallOptions());
+  SyntheticDrive drive(SmallDrive());
+  std::uint64_t received = 0;
+  for (int k = 0; k < 40; ++k) {
+    const MapUpdate u = drive.Next();
+    received += u.points.size();
+    const CarverStats s = carver.Update(u);
+    EXPECT_EQ(s.walk_failures, 0U);
+    TriangleMesh mesh;
+    carver.ExtractLiveMesh(&mesh);
+    const TopologyReport topo = AnalyzeTopology(mesh);
+    ASSERT_TRUE(topo.IsOrientedManifold()) << "update " << k << ": " << topo.Summary();
+    if (k % 10 == 9) {
+      ASSERT_EQ(carver.CheckInvariants(), "") << "update " << k;
+    }
+  }
+  const CarverStats t = carver.totals();
+  EXPECT_EQ(t.points_received, received);
+  EXPECT_GT(t.points_inserted, received / 2);
+  EXPECT_GT(t.o_cells, 100U);
+  EXPECT_GT(t.rays_traced, t.points_inserted * 2);
+  // Every point is accounted for.
+  EXPECT_EQ(t.points_received, t.points_inserted + t.rejected_cap + t.rejected_locked +
+                                   t.rejected_no_rays + t.rejected_duplicate + t.rejected_outside +
+                                   t.deferred_dropped + t.pending_points);
+  TriangleMesh mesh;
+  carver.ExtractLiveMesh(&mesh);
+  EXPECT_GT(mesh.triangles.size(), 200U);
+  // Road triangles under the path face up (toward the carved street).
+  int up = 0;
+  int down = 0;
+  for (const auto& tri : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[tri[0]];
+    const Eigen::Vector3d n = (mesh.vertices[tri[1]] - a).cross(mesh.vertices[tri[2]] - a);
+    const Eigen::Vector3d centroid = (a + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0;
+    if (std::abs(centroid.z()) > 0.3 || n.norm() == 0.0 || std::abs(n.normalized().z()) < 0.9) {
+      continue;
+    }
+    (n.z() > 0 ? up : down) += 1;
+  }
+  EXPECT_GT(up, 10);
+  EXPECT_GT(up, 4 * down);
+}
+
+TEST(Carver, IchOffGivesTraversalOnlyVotes) {
+  CarverOptions o = SmallOptions();
+  o.inverse_cone_enabled = false;
+  Carver carver(o);
+  SyntheticDrive drive(SmallDrive());
+  for (int k = 0; k < 15; ++k) carver.Update(drive.Next());
+  EXPECT_EQ(carver.CheckInvariants(), "");
+  TriangleMesh mesh;
+  carver.ExtractLiveMesh(&mesh);
+  EXPECT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold());
+}
+
+TEST(Carver, PointsInCarvedSpaceAreShrunkOrDeferredNeverLost) {
+  CarverOptions o = SmallOptions();
+  Carver carver(o);
+  SyntheticDriveOptions d = SmallDrive();
+  d.free_space_fraction = 0.15;  // outliers floating in the street
+  SyntheticDrive drive(d);
+  for (int k = 0; k < 40; ++k) {
+    carver.Update(drive.Next());
+    TriangleMesh mesh;
+    carver.ExtractLiveMesh(&mesh);
+    ASSERT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold()) << k;
+  }
+  EXPECT_EQ(carver.CheckInvariants(), "");
+  const CarverStats t = carver.totals();
+  EXPECT_GT(t.cells_removed_from_o, 0U);  // shrinking happened
+  EXPECT_GT(t.points_deferred, 0U);
+  EXPECT_GT(t.points_retried, 0U);
+  EXPECT_EQ(t.points_received, t.points_inserted + t.rejected_cap + t.rejected_locked +
+                                   t.rejected_no_rays + t.rejected_duplicate + t.rejected_outside +
+                                   t.deferred_dropped + t.pending_points);
+}
+
+TEST(Carver, RejectsMalformedInput) {
+  Carver carver(SmallOptions());
+  MapUpdate u;
+  MapCamera c;
+  c.id = 1;
+  u.cameras.push_back(c);
+  carver.Update(u);
+  EXPECT_THROW(carver.Update(u), InputError);  // same camera id again
+  MapUpdate bad;
+  MapPoint p;
+  p.id = 5;
+  p.point_in_world = Eigen::Vector3d(std::nan(""), 0, 0);
+  bad.points.push_back(p);
+  EXPECT_THROW(carver.Update(bad), InputError);
+  MapUpdate unknown;
+  p.point_in_world = Eigen::Vector3d(1, 2, 3);
+  p.seen_by = {77};
+  unknown.points.push_back(p);
+  EXPECT_EQ(carver.Update(unknown).rejected_no_rays, 1U);
+}
+
+TEST(MapExport, RoundTripIsExact) {
+  SyntheticDriveOptions d = SmallDrive();
+  d.points_per_keyframe = 30;
+  SyntheticDrive drive(d);
+  std::vector<MapUpdate> updates;
+  for (int k = 0; k < 3; ++k) updates.push_back(drive.Next());
+  std::stringstream text;
+  WriteMapInputHeader(text);
+  for (const MapUpdate& u : updates) WriteMapUpdate(u, text);
+  const std::vector<MapUpdate> back = ReadMapInput(text, "memory");
+  ASSERT_EQ(back.size(), updates.size());
+  for (std::size_t k = 0; k < updates.size(); ++k) {
+    ASSERT_EQ(back[k].cameras.size(), updates[k].cameras.size());
+    ASSERT_EQ(back[k].points.size(), updates[k].points.size());
+    EXPECT_TRUE(back[k].cameras[0].world_from_camera.isApprox(
+        updates[k].cameras[0].world_from_camera, 1e-12));
+    for (std::size_t i = 0; i < updates[k].points.size(); ++i) {
+      EXPECT_EQ(back[k].points[i].id, updates[k].points[i].id);
+      EXPECT_EQ(back[k].points[i].point_in_world, updates[k].points[i].point_in_world);
+      EXPECT_EQ(back[k].points[i].seen_by, updates[k].points[i].seen_by);
+    }
+  }
+  std::stringstream broken("edgecarve-map-input 1\npoint 1 2 3\n");
+  EXPECT_THROW(ReadMapInput(broken, "memory"), InputError);
+  std::stringstream no_header("camera 1 0 0 0 0 1 0 0 0\n");
+  EXPECT_THROW(ReadMapInput(no_header, "memory"), InputError);
+}
+
+}  // namespace
+}  // namespace edgecarve

@@ -1,0 +1,35 @@
+// Helpers shared by the carving tests.
+#pragma once
+
+#include <array>
+#include <map>
+#include <vector>
+
+#include "core/carving/carver.h"
+#include "core/mesh/triangle_mesh.h"
+
+namespace edgecarve::testing {
+
+// Concatenates meshes, merging vertices with identical coordinates (every
+// vertex of the carver is a distinct triangulation vertex, so equal
+// coordinates mean the same vertex).
+inline TriangleMesh MergeMeshes(const std::vector<const TriangleMesh*>& parts) {
+  TriangleMesh out;
+  std::map<std::array<double, 3>, std::uint32_t> index;
+  for (const TriangleMesh* part : parts) {
+    std::vector<std::uint32_t> remap(part->vertices.size());
+    for (std::size_t v = 0; v < part->vertices.size(); ++v) {
+      const auto& p = part->vertices[v];
+      const std::array<double, 3> key{p.x(), p.y(), p.z()};
+      const auto [it, fresh] = index.emplace(key, static_cast<std::uint32_t>(out.vertices.size()));
+      if (fresh) out.vertices.push_back(p);
+      remap[v] = it->second;
+    }
+    for (const auto& t : part->triangles) {
+      out.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
+    }
+  }
+  return out;
+}
+
+}  // namespace edgecarve::testing

@@ -1,0 +1,215 @@
+// Per-keyframe timing and memory of the carving back-end on a synthetic
+// KITTI-like drive (tools/bench; numbers recorded in docs/CARVING.md).
+//
+//   edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]
+//       [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]
+//       [--export FILE] [--rate HZ] [--views MIN-MAX]
+// Prints one line per report interval (distance, RSS, live sizes) and a
+// final summary: per-stage mean / p99 ms, ray-walk throughput, artifacts.
+#include <sys/resource.h>
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/carving/carver.h"
+#include "core/carving/map_export.h"
+#include "core/carving/synthetic_drive.h"
+
+namespace {
+
+long CurrentRssKb() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (f == nullptr) return -1;
+  long pages = 0;
+  long resident = 0;
+  const int n = std::fscanf(f, "%ld %ld", &pages, &resident);
+  std::fclose(f);
+  return n == 2 ? resident * 4 : -1;
+}
+
+long PeakRssKb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss;
+}
+
+// CPU time of this thread: the machine is shared, so wall time includes
+// time other processes held the cores.
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  return v[k];
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+class CountingSink : public edgecarve::RetiredSurfaceSink {
+ public:
+  void Append(const edgecarve::TriangleMesh& chunk) override {
+    triangles += chunk.triangles.size();
+  }
+  std::uint64_t triangles = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int keyframes = 600;
+  int points = 1200;
+  int ich = 1;
+  double threshold = -1.0;
+  int retire = 1;
+  int artifacts_every = 0;
+  int report_every = 100;
+  std::string export_path;
+  double rate_hz = 10.0;
+  int min_views = 5;
+  int max_views = 10;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string key = argv[i];
+    const char* value = argv[i + 1];
+    if (key == "--keyframes")
+      keyframes = std::atoi(value);
+    else if (key == "--points")
+      points = std::atoi(value);
+    else if (key == "--ich")
+      ich = std::atoi(value);
+    else if (key == "--threshold")
+      threshold = std::atof(value);
+    else if (key == "--retire")
+      retire = std::atoi(value);
+    else if (key == "--artifacts-every")
+      artifacts_every = std::atoi(value);
+    else if (key == "--report-every")
+      report_every = std::atoi(value);
+    else if (key == "--export")
+      export_path = value;
+    else if (key == "--rate")
+      rate_hz = std::atof(value);
+    else if (key == "--views") {
+      if (std::sscanf(value, "%d-%d", &min_views, &max_views) != 2) return 2;
+    } else {
+      std::fprintf(stderr, "unknown option %s\n", key.c_str());
+      return 2;
+    }
+  }
+  edgecarve::CarverOptions options;
+  options.inverse_cone_enabled = ich != 0;
+  if (threshold > 0.0) options.free_vote_threshold = threshold;
+  options.retirement_enabled = retire != 0;
+  edgecarve::SyntheticDriveOptions drive_options;
+  drive_options.points_per_keyframe = points;
+  drive_options.keyframe_rate_hz = rate_hz;
+  drive_options.min_views = min_views;
+  drive_options.max_views = max_views;
+  CountingSink sink;
+  edgecarve::Carver carver(options, &sink);
+  edgecarve::SyntheticDrive drive(drive_options);
+  std::ofstream export_file;
+  if (!export_path.empty()) {
+    export_file.open(export_path);
+    edgecarve::WriteMapInputHeader(export_file);
+  }
+  std::vector<double> cpu, total, insert, shrink, trace, grow, retire_ms, extract;
+  std::uint64_t traversed = 0;
+  double trace_s = 0.0;
+  std::uint64_t artifacts_sum = 0;
+  int artifact_samples = 0;
+  std::printf("# km rss_mb peak_mb cells vertices o_cells live_tris live_rays sink_tris\n");
+  for (int k = 0; k < keyframes; ++k) {
+    const edgecarve::MapUpdate update = drive.Next();
+    if (export_file.is_open()) edgecarve::WriteMapUpdate(update, export_file);
+    const double cpu0 = ThreadCpuMs();
+    const edgecarve::CarverStats s = carver.Update(update);
+    cpu.push_back(ThreadCpuMs() - cpu0);
+    const auto t0 = std::chrono::steady_clock::now();
+    edgecarve::TriangleMesh mesh;
+    carver.ExtractLiveMesh(&mesh);
+    const double extract_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    total.push_back(s.total_ns * 1e-6);
+    insert.push_back(s.insert_ns * 1e-6);
+    shrink.push_back(s.shrink_ns * 1e-6);
+    trace.push_back(s.trace_ns * 1e-6);
+    grow.push_back(s.grow_ns * 1e-6);
+    retire_ms.push_back(s.retire_ns * 1e-6);
+    extract.push_back(extract_ms);
+    traversed += s.cells_traversed;
+    trace_s += s.trace_ns * 1e-9;
+    if (artifacts_every > 0 && k % artifacts_every == artifacts_every - 1) {
+      artifacts_sum += carver.CountCriticalArtifacts();
+      ++artifact_samples;
+    }
+    if (report_every > 0 && k % report_every == report_every - 1) {
+      std::printf(
+          "%.3f %.1f %.1f %llu %llu %llu %zu %llu %llu\n", drive.distance_m() / 1000.0,
+          CurrentRssKb() / 1024.0, PeakRssKb() / 1024.0, static_cast<unsigned long long>(s.cells),
+          static_cast<unsigned long long>(s.vertices), static_cast<unsigned long long>(s.o_cells),
+          mesh.triangles.size(), static_cast<unsigned long long>(s.live_rays),
+          static_cast<unsigned long long>(sink.triangles));
+      std::fflush(stdout);
+    }
+  }
+  const edgecarve::CarverStats t = carver.totals();
+  std::printf("keyframes %d points/kf %d views %d-%d rate %.1f Hz ich %d threshold %.2f\n",
+              keyframes, points, min_views, max_views, rate_hz, ich, options.free_vote_threshold);
+  auto row = [](const char* name, const std::vector<double>& v) {
+    std::printf("%-8s mean %7.2f ms  p50 %7.2f  p99 %7.2f  max %7.2f\n", name, Mean(v),
+                Percentile(v, 0.5), Percentile(v, 0.99), *std::max_element(v.begin(), v.end()));
+  };
+  row("total", total);
+  row("cpu", cpu);
+  row("insert", insert);
+  row("shrink", shrink);
+  row("trace", trace);
+  row("grow", grow);
+  row("retire", retire_ms);
+  row("extract", extract);
+  std::printf("walk throughput %.2f Mcells/s (%llu cells in trace stage %.2f s)\n",
+              traversed / std::max(trace_s, 1e-9) / 1e6, static_cast<unsigned long long>(traversed),
+              trace_s);
+  std::printf(
+      "inserted %llu deferred %llu retried %llu rej_cap %llu rej_locked %llu rej_norays %llu "
+      "rej_dup %llu rej_outside %llu dropped %llu walk_failures %llu pending %llu\n",
+      static_cast<unsigned long long>(t.points_inserted),
+      static_cast<unsigned long long>(t.points_deferred),
+      static_cast<unsigned long long>(t.points_retried),
+      static_cast<unsigned long long>(t.rejected_cap),
+      static_cast<unsigned long long>(t.rejected_locked),
+      static_cast<unsigned long long>(t.rejected_no_rays),
+      static_cast<unsigned long long>(t.rejected_duplicate),
+      static_cast<unsigned long long>(t.rejected_outside),
+      static_cast<unsigned long long>(t.deferred_dropped),
+      static_cast<unsigned long long>(t.walk_failures),
+      static_cast<unsigned long long>(t.pending_points));
+  std::printf("rays traced %llu retraced %llu untraced %llu; emitted %llu triangles\n",
+              static_cast<unsigned long long>(t.rays_traced),
+              static_cast<unsigned long long>(t.rays_retraced),
+              static_cast<unsigned long long>(t.rays_untraced),
+              static_cast<unsigned long long>(t.triangles_emitted));
+  if (artifact_samples > 0) {
+    std::printf("critical artifacts: mean %.2f per sample over %d samples\n",
+                static_cast<double>(artifacts_sum) / artifact_samples, artifact_samples);
+  }
+  std::printf("final artifacts %llu peak rss %.1f MB\n",
+              static_cast<unsigned long long>(carver.CountCriticalArtifacts()),
+              PeakRssKb() / 1024.0);
+  return 0;
+}
