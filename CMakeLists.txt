@@ -56,3 +56,8 @@ add_subdirectory(tools)
 if(EDGECARVE_TESTS_ENABLED)
   add_subdirectory(tests)
 endif()
+# Fuzz targets also build without the test suite (tests/CMakeLists.txt adds
+# them when it is enabled).
+if(EDGECARVE_FUZZ_ENABLED AND NOT EDGECARVE_TESTS_ENABLED)
+  add_subdirectory(tests/fuzz)
+endif()

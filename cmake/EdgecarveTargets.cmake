@@ -3,8 +3,13 @@
 
 function(edgecarve_target_defaults target)
   target_compile_features(${target} PUBLIC cxx_std_20)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
-                                           -Wnon-virtual-dtor -Wcast-align -Wunused)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wnon-virtual-dtor
+                                           -Wcast-align -Wunused)
+  # -Wshadow=local is GCC-only; clang's -Wshadow is broader than the team's
+  # rule, so clang builds (fuzzing) rely on the GCC build to enforce it.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wshadow=local)
+  endif()
   if(EDGECARVE_WERROR_ENABLED)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
@@ -21,6 +26,13 @@ function(edgecarve_target_defaults target)
   if(EDGECARVE_TSAN_ENABLED)
     target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
     target_link_options(${target} PUBLIC -fsanitize=thread)
+  endif()
+  # Coverage feedback for libFuzzer in every project library; only the fuzz
+  # executables link the libFuzzer driver itself (tests/fuzz/CMakeLists.txt).
+  if(EDGECARVE_FUZZ_ENABLED)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                                             -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
   endif()
   if(EDGECARVE_CLANG_TIDY_ENABLED)
     set_target_properties(${target} PROPERTIES CXX_CLANG_TIDY "clang-tidy")

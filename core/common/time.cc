@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <limits>
 
 namespace edgecarve {
 namespace {
@@ -75,6 +76,11 @@ std::optional<TimestampNs> ParseCalendarTimestamp(std::string_view text) {
   const std::int64_t days =
       DaysFromCivil(*year, static_cast<unsigned>(*month), static_cast<unsigned>(*day));
   const std::int64_t seconds = days * 86400 + *hour * 3600 + *minute * 60 + *second;
+  // int64 ns spans 1677..2262; years beyond would overflow.
+  if (seconds >= std::numeric_limits<TimestampNs>::max() / kNanosPerSecond ||
+      seconds <= std::numeric_limits<TimestampNs>::min() / kNanosPerSecond) {
+    return std::nullopt;
+  }
   return seconds * kNanosPerSecond + fraction_ns;
 }
 

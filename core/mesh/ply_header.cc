@@ -45,6 +45,10 @@ void ParseMetadataComment(std::string_view text, const std::string& where, PlyMe
       }
       if (key == "frame") {
         if (tokens.size() != 2) fail();
+        // Control bytes would make a frame the writer refuses to write back.
+        for (const char c : tokens[1]) {
+          if (static_cast<unsigned char>(c) < ' ' || c == 127) fail();
+        }
         metadata.frame = std::string(tokens[1]);
         return;
       }

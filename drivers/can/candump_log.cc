@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <charconv>
+#include <limits>
 #include <vector>
 
 #include "core/common/error.h"
@@ -40,7 +41,8 @@ TimestampNs ParseTime(std::string_view tok, const std::string& where) {
   const std::string_view frac = dot == std::string_view::npos ? "" : tok.substr(dot + 1);
   std::int64_t s = 0;
   auto [p, ec] = std::from_chars(sec.data(), sec.data() + sec.size(), s);
-  if (ec != std::errc() || p != sec.data() + sec.size() || frac.size() > 9) {
+  if (ec != std::errc() || p != sec.data() + sec.size() || frac.size() > 9 || s < 0 ||
+      s >= std::numeric_limits<TimestampNs>::max() / kNanosPerSecond) {
     throw InputError(where, "bad timestamp '" + std::string(tok) + "'");
   }
   std::int64_t ns = 0;

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "core/common/error.h"
@@ -41,6 +42,18 @@ double OptionalField(const nlohmann::json& j, const char* key) {
   return it->get<double>();
 }
 
+// json::value() throws type_error (not InputError) for a field of another
+// type, and converts out-of-range numbers with undefined behaviour.
+int IntField(const nlohmann::json& j, const char* key, int fallback, const std::string& where) {
+  const auto it = j.find(key);
+  if (it == j.end()) return fallback;
+  if (!it->is_number_integer() || it->get<std::int64_t>() < -1'000'000 ||
+      it->get<std::int64_t>() > 1'000'000) {
+    throw InputError(where, std::string("gpsd field \"") + key + "\" is not a small integer");
+  }
+  return static_cast<int>(it->get<std::int64_t>());
+}
+
 }  // namespace
 
 bool ParseGpsdReport(const std::string& line, const std::string& where, const NmeaOptions& sigmas,
@@ -48,17 +61,20 @@ bool ParseGpsdReport(const std::string& line, const std::string& where, const Nm
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(line);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1E400
     throw InputError(where, std::string("malformed gpsd JSON: ") + e.what());
   }
   if (!j.is_object()) throw InputError(where, "gpsd report is not a JSON object");
   const auto cls = j.find("class");
   if (cls == j.end() || !cls->is_string()) throw InputError(where, "gpsd report without class");
   if (*cls == "ERROR") {
-    throw InputError(where, "gpsd error: " + j.value("message", std::string("(no message)")));
+    const auto message = j.find("message");
+    throw InputError(where, "gpsd error: " + (message != j.end() && message->is_string()
+                                                  ? message->get<std::string>()
+                                                  : std::string("(no message)")));
   }
   if (*cls != "TPV") return false;
-  const int mode = j.value("mode", 0);
+  const int mode = IntField(j, "mode", 0, where);
   if (mode < 2) return false;
   const double lat = OptionalField(j, "lat"), lon = OptionalField(j, "lon");
   if (!std::isfinite(lat) || !std::isfinite(lon) || std::abs(lat) > 90 || std::abs(lon) > 180) {
@@ -79,7 +95,7 @@ bool ParseGpsdReport(const std::string& line, const std::string& where, const Nm
   f.time_ns = *ns;
   f.latitude_deg = lat;
   f.longitude_deg = lon;
-  f.quality = QualityFromStatus(j.value("status", 1));
+  f.quality = QualityFromStatus(IntField(j, "status", 1, where));
   const double msl = OptionalField(j, "altMSL"), hae = OptionalField(j, "altHAE");
   const double sep = OptionalField(j, "geoidSep"), alt = OptionalField(j, "alt");
   if (std::isfinite(msl)) {

@@ -33,6 +33,14 @@ double Number(const std::string& s, const char* what, const std::string& where) 
   return v;
 }
 
+// Number() for counts and codes: casting a value beyond int's range to int
+// would be undefined.
+int SmallInt(const std::string& s, const char* what, const std::string& where) {
+  const double v = Number(s, what, where);
+  if (std::abs(v) > 1e6) throw InputError(where, std::string("bad ") + what + " '" + s + "'");
+  return static_cast<int>(v);
+}
+
 double OptionalNumber(const std::string& s, const char* what, const std::string& where) {
   return s.empty() ? GnssFix::kNaN : Number(s, what, where);
 }
@@ -245,8 +253,7 @@ std::optional<GnssFix> NmeaFixAssembler::AddSentence(const NmeaSentence& s,
   }
   RequireFields(s, 10, where);
   const std::int64_t tod = TimeOfDayNs(s.fields[0], where);
-  const int quality =
-      s.fields[5].empty() ? 0 : static_cast<int>(Number(s.fields[5], "quality", where));
+  const int quality = s.fields[5].empty() ? 0 : SmallInt(s.fields[5], "quality", where);
   if (quality < 0 || quality > 8) throw InputError(where, "bad fix quality " + s.fields[5]);
   const double heading = heading_deg_;
   heading_deg_ = GnssFix::kNaN;
@@ -258,8 +265,7 @@ std::optional<GnssFix> NmeaFixAssembler::AddSentence(const NmeaSentence& s,
   fix.latitude_deg = Angle(s.fields[1], s.fields[2], 90, where);
   fix.longitude_deg = Angle(s.fields[3], s.fields[4], 180, where);
   fix.quality = static_cast<FixQuality>(quality);
-  fix.satellites =
-      s.fields[6].empty() ? -1 : static_cast<int>(Number(s.fields[6], "satellites", where));
+  fix.satellites = s.fields[6].empty() ? -1 : SmallInt(s.fields[6], "satellites", where);
   fix.hdop = OptionalNumber(s.fields[7], "HDOP", where);
   fix.altitude_msl_m = OptionalNumber(s.fields[8], "altitude", where);
   fix.geoid_separation_m = s.fields.size() > 10 && !s.fields[10].empty()

@@ -89,6 +89,13 @@ OxtsRecord ParseOxtsLine(std::string_view line, const std::string& where) {
   if (std::abs(f[0]) > 90.0 || std::abs(f[1]) > 180.0) {
     throw InputError(where, "OXTS latitude/longitude out of range");
   }
+  // The status fields become ints; a value outside int's range (or NaN)
+  // would make that conversion undefined.
+  for (int i = 25; i < kOxtsFieldCount; ++i) {
+    if (!(std::abs(f[i]) <= 1e9)) {
+      throw InputError(where, "OXTS status field " + std::to_string(i + 1) + " is out of range");
+    }
+  }
   OxtsRecord r;
   r.lat_deg = f[0];
   r.lon_deg = f[1];

@@ -41,7 +41,7 @@ struct Pty {
 };
 
 std::string Epoch(int k) {
-  char t[16];
+  char t[24];  // room for any int: GCC checks -Wformat-truncation against INT_MIN
   std::snprintf(t, sizeof t, "1200%02d.00", k);
   return NmeaWithChecksum(std::string("GPRMC,") + t +
                           ",A,4900.0000,N,00800.0000,E,10.0,90.0,010125,,,A") +

@@ -1,0 +1,29 @@
+# edgecarved configuration (installed as /etc/edgecarve/edgecarved.yaml).
+# Every key is optional; omitted keys keep the defaults documented in
+# docs/DAEMON.md. `edgecarved --check-config FILE` validates a file.
+
+state_dir: /var/lib/edgecarve   # snapshots and retired surface chunks
+
+log:
+  level: info                   # debug | info | warning | error
+  progress_period_s: 5
+
+server:
+  socket_path: /run/edgecarve.sock   # ignored when systemd passes the socket
+  socket_group: ""                   # group of the socket (mode 0660); "" = the daemon's
+  max_clients: 64
+  max_request_bytes: 4096
+
+snapshots:
+  period_s: 10                  # 0 = only on request and at exit
+  keep: 5
+
+sources:
+  frame_queue: 4
+  max_frame_lag: 2
+  pose_queue: 4096
+  pose_wait_ms: 200
+  max_pose_gap_ms: 500
+
+budget:
+  frame_budget_ms: 0            # 0 = the camera's frame period
