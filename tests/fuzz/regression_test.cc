@@ -14,6 +14,7 @@
 #include "core/common/error.h"
 #include "core/common/time.h"
 #include "core/mesh/ply.h"
+#include "daemon/config.h"
 #include "drivers/can/candump_log.h"
 #include "drivers/gnss/gnss_stream.h"
 #include "drivers/gnss/nmea.h"
@@ -166,10 +167,10 @@ std::string PlyWithFrame(const std::string& frame) {
 
 TEST(FuzzFindings, PlyFrameCommentReadsBackOnlyWhenWritable) {
   // UTF-8 frame names were read but refused by the writer (signed char).
-  std::istringstream utf8(PlyWithFrame("r\xc3\xa9" "f"));
+  std::istringstream utf8(PlyWithFrame("ref\xc3\xa9"));
   PlyMetadata metadata;
   const TriangleMesh mesh = ReadPly(utf8, "t.ply", &metadata);
-  EXPECT_EQ(metadata.frame, "r\xc3\xa9" "f");
+  EXPECT_EQ(metadata.frame, "ref\xc3\xa9");
   std::istringstream again(EncodePly(mesh, metadata));
   PlyMetadata again_metadata;
   EXPECT_EQ(ReadPly(again, "t2.ply", &again_metadata).vertices.size(), 1u);
@@ -177,6 +178,18 @@ TEST(FuzzFindings, PlyFrameCommentReadsBackOnlyWhenWritable) {
   // Control bytes are malformed input, not a frame.
   std::istringstream control(PlyWithFrame(std::string("e\x01nu")));
   EXPECT_THROW(ReadPly(control, "t.ply"), InputError);
+}
+
+// The open config finding (docs/RELIABILITY.md): strings that are not UTF-8
+// do not round-trip. UTF-8 ones must, which is what the fuzz body checks.
+TEST(FuzzFindings, ConfigUtf8StringsRoundTrip) {
+  const DaemonOptions options =
+      ParseConfig("server:\n  socket_path: /tmp/caf\xc3\xa9.sock\n", "t.yaml");
+  EXPECT_EQ(options.server.socket_path, "/tmp/caf\xc3\xa9.sock");
+  const std::string yaml = EffectiveConfigYaml(options);
+  const DaemonOptions again = ParseConfig(yaml, "effective.yaml");
+  EXPECT_EQ(again.server.socket_path, options.server.socket_path);
+  EXPECT_EQ(EffectiveConfigYaml(again), yaml);
 }
 
 }  // namespace
