@@ -54,6 +54,7 @@ void AddCounts(const CarverStats& s, CarverStats* t) {
   t->rejected_outside += s.rejected_outside;
   t->deferred_dropped += s.deferred_dropped;
   t->steiner_inserted += s.steiner_inserted;
+  t->steiner_blocked += s.steiner_blocked;
   t->rays_traced += s.rays_traced;
   t->rays_retraced += s.rays_retraced;
   t->rays_untraced += s.rays_untraced;
@@ -82,6 +83,7 @@ Carver::Impl::Impl(const CarverOptions& options, RetiredSurfaceSink* sink)
   w2_ = options_.inverse_cone_enabled ? VoteUnits(options_.w2) : 0;
   w3_ = options_.inverse_cone_enabled ? VoteUnits(options_.w3) : 0;
   threshold_ = VoteUnits(options_.free_vote_threshold);
+  spread_marks_dirty_ = (w2_ != 0 || w3_ != 0) && (!options_.require_traversal || threshold_ > w1_);
 }
 
 CarverStats Carver::Impl::totals() const {
@@ -297,20 +299,26 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
     dt_.find_conflicts(cand.position, c, std::back_inserter(facets),
                        std::back_inserter(cand.conflict));
     // Locked non-O cells may be destroyed (their replacements are born
-    // locked: near_retired vertices); retired ones may not, their surface is
-    // already emitted.
+    // locked: near_retired vertices). So may retired cells that carry no
+    // emitted surface (not in O, no O neighbour), such as the filler cells
+    // left by removing retired vertices along the Steiner tube, which new
+    // Steiner points ahead of the vehicle often conflict with.
     bool locked = false;
     for (const Cell& d : cand.conflict) {
-      if (d->info().flags & kRetired) locked = true;
+      if ((d->info().flags & kRetired) && CarriesEmittedSurface(d)) locked = true;
       if (InO(d)) cand.needs_shrink = true;
     }
     if (locked) {
       if (is_point) {
         ++stats_.rejected_locked;
         RejectPoint(cand.point_slot);
+      } else {
+        ++stats_.steiner_blocked;
+        pending_steiner_.push_back(cand);  // retried until it falls behind
       }
       cand.conflict.clear();
       cand.needs_shrink = false;
+      cand.insertable = false;
       continue;
     }
     any_shrink = any_shrink || cand.needs_shrink;
@@ -363,8 +371,7 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
 
   // Phase C: untrace every ray contributing to a cell about to be destroyed.
   t = NowNs();
-  const AffectedRays affected = CollectAffectedRays(destroyed);
-  UndoAffected(affected);
+  const AffectedRays affected = UntraceAround(destroyed);
   stats_.trace_ns += NowNs() - t;
 
   // Cells shrunk out of O but about to be destroyed must not seed growing.
@@ -406,7 +413,7 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
 
   // Phase E: retrace the affected rays, trace the new ones.
   t = NowNs();
-  RedoAffected(affected);
+  RetraceAround(affected);
   for (std::uint32_t r : new_rays) {
     if (TraceRay(r)) ++stats_.rays_traced;
   }

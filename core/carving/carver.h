@@ -64,6 +64,7 @@ struct CarverStats {
   std::uint64_t rejected_outside = 0;    // outside the Steiner hull
   std::uint64_t deferred_dropped = 0;    // deferred points abandoned when retired
   std::uint64_t steiner_inserted = 0;
+  std::uint64_t steiner_blocked = 0;  // conflict zone reaches emitted surface: retried later
   std::uint64_t rays_traced = 0;    // new rays
   std::uint64_t rays_retraced = 0;  // rays re-walked after their cells changed
   std::uint64_t rays_untraced = 0;

@@ -1,5 +1,6 @@
 // Brute-force self checks and the critical-artifact counter (whole-
 // triangulation scans: tests and evaluation only).
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -19,8 +20,9 @@ std::string Carver::Impl::CheckInvariants() const {
 
   // Votes and traversal counts recomputed from every traced ray.
   struct Expected {
-    std::int64_t vote = 0;
+    std::int64_t vote = 0;  // spread explicitly, as the paper states it
     std::uint32_t traversals = 0;
+    std::uint32_t lateral[4] = {0, 0, 0, 0};
   };
   std::unordered_map<std::uint64_t, Expected> expected;
   std::vector<WalkStep> path;
@@ -52,6 +54,7 @@ std::string Carver::Impl::CheckInvariants() const {
       if (k == 0 || k + 1 == path.size()) continue;
       for (int j = 0; j < 4; ++j) {
         if (j == path[k].entry || j == path[k].exit) continue;
+        if (w2_ != 0 || w3_ != 0) ++e.lateral[j];
         const Cell n = c->neighbor(j);
         if (dt_.is_infinite(n)) continue;
         expected[n->info().id].vote += w2_;
@@ -80,11 +83,24 @@ std::string Carver::Impl::CheckInvariants() const {
     if (info.id == 0 || !ids.insert(info.id).second) problems << "bad or repeated cell id; ";
     const auto it = expected.find(info.id);
     const Expected e = it == expected.end() ? Expected() : it->second;
-    if ((e.vote != info.vote || e.traversals != info.traversals) && vote_errors++ < 5) {
-      problems << "cell " << info.id << " vote " << info.vote << "/" << info.traversals
-               << " expected " << e.vote << "/" << e.traversals << "; ";
+    const std::int64_t vote = Vote(c);
+    const bool lateral_ok = std::equal(std::begin(e.lateral), std::end(e.lateral),
+                                       std::begin(info.lateral));
+    if ((e.vote != vote || e.traversals != info.traversals || !lateral_ok) &&
+        vote_errors++ < 5) {
+      problems << "cell " << info.id << " vote " << vote << "/" << info.traversals
+               << (lateral_ok ? "" : " (lateral counts differ)") << " expected " << e.vote << "/"
+               << e.traversals << "; ";
     }
-    if (info.vote < 0) problems << "negative vote; ";
+    // Exactly one live ray-list entry per live traversal (a local retrace
+    // that left an entry behind would make a later one walk a wrong stretch).
+    const auto live_entries = static_cast<std::uint32_t>(
+        std::count_if(info.rays.begin(), info.rays.end(),
+                      [this](std::uint64_t entry) { return RayEntryLive(entry); }));
+    if (live_entries != info.traversals && vote_errors++ < 5) {
+      problems << "cell " << info.id << " has " << live_entries << " live ray entries for "
+               << info.traversals << " traversals; ";
+    }
     if (info.flags & kInO) {
       if (!(info.flags & kRetired)) ++o_count;
       for (int i = 0; i < 4; ++i) {

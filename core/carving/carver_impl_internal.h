@@ -2,12 +2,14 @@
 //
 // Vote invariant kept exactly at the end of every stage: each finite cell's
 // vote and traversal count equal the sum of the contributions of the live
-// (traced) rays walked in the current triangulation. Before cells are
-// destroyed (insertion, vertex removal) every ray that contributed to them
-// is untraced by re-walking it in the unchanged triangulation; afterwards it
-// is retraced. A ray's contributions reach at most two facet steps from its
-// traversed cells, so the affected rays are those indexed (cell -> ray list)
-// in the 2-ring of the destroyed cells.
+// (traced) rays walked in the current triangulation. A ray's contributions
+// reach at most two facet steps from its traversed cells, so the rays
+// affected by destroying cells (insertion, vertex removal) are those indexed
+// (cell -> ray list) in the 2-ring of the destroyed cells. The new cells fill
+// exactly the region of the destroyed ones, so outside it an affected ray
+// crosses the same cells as before: only the stretch of its path from its
+// first to its last step touching a destroyed cell is subtracted before the
+// change and walked again after it (the local retrace, carver_votes.cc).
 #pragma once
 
 #include <Eigen/Core>
@@ -65,12 +67,37 @@ struct RayRecord {
   std::uint32_t point = 0;
   std::uint32_t generation = 0;   // bumped at every untrace: stales cell ray-list entries
   std::uint32_t incarnation = 0;  // bumped at every reuse of the slot
-  std::uint32_t mark = 0;
   RayState state = RayState::kFree;
 };
 
+// One run of consecutive changed steps of an affected ray, walked again
+// after the change: from the resume point to `stop`, the first unchanged
+// step after the run.
+struct LocalRetrace {
+  enum class Resume : std::uint8_t {
+    kAtCamera,      // the camera cell changed: walk from the relocated camera
+    kInCell,        // from resume_cell (unchanged), entered by resume_facet
+    kThroughFacet,  // from the cell beyond resume_cell's facet resume_facet
+  };
+  std::uint32_t ray = 0;
+  Resume resume = Resume::kAtCamera;
+  Cell resume_cell;
+  int resume_facet = -1;
+  Cell stop;  // null: the run reaches the ray's point
+  int stop_entry = -1;
+};
+
+// A step of a live ray on a cell whose contributions reach destroyed cells.
+struct RayTouch {
+  std::uint32_t ray = 0;
+  Cell cell;
+  int entry = -1;
+  int exit = -1;
+};
+
 struct AffectedRays {
-  std::vector<std::uint32_t> full;  // ray slots to untrace now and retrace after
+  std::vector<std::uint32_t> full;  // untraced entirely, retraced from the camera
+  std::vector<LocalRetrace> local;
 };
 
 // A point or Steiner point waiting for insertion in this update.
@@ -115,13 +142,26 @@ class Carver::Impl {
   void UntraceRay(std::uint32_t ray_slot);
   void ApplyPath(const std::vector<carving_internal::WalkStep>& path, int sign,
                  std::uint64_t ray_entry);
-  void AddVote(Cell cell, std::int64_t delta);
+  // The cell's vote: w1 per traversal plus the Inverse Cone spreading of the
+  // rays crossing its neighbours, from the counts of its 2-ring.
+  std::int64_t Vote(Cell cell) const;
+  void MarkDirty(Cell cell);
+  void MarkSpreadDirty(Cell c, int entry, int exit);
   void CompactRayList(Cell cell);
   bool RayEntryLive(std::uint64_t entry) const;
-  AffectedRays CollectAffectedRays(const std::vector<Cell>& destroyed);
-  void UndoAffected(const AffectedRays& affected);  // before cells are destroyed
-  void RedoAffected(const AffectedRays& affected);  // after
-  void SpreadStep(Cell c, int entry, int exit, int sign);
+  // Before cells are destroyed: subtracts the affected rays' contributions
+  // around them. After the change: RetraceAround adds them back.
+  AffectedRays UntraceAround(const std::vector<Cell>& destroyed);
+  void RetraceAround(const AffectedRays& affected);
+  bool PlanLocalRetrace(const RayTouch* touches, std::size_t count, std::uint32_t doomed_stamp,
+                        std::vector<LocalRetrace>* plans);
+  bool WalkOutsideRuns(const RayRecord& ray, const LocalRetrace* runs, std::size_t count,
+                       std::vector<carving_internal::WalkStep>* path);
+  void SubtractSteps(const std::vector<carving_internal::WalkStep>& path, std::uint32_t ray_slot,
+                     bool skip_doomed, std::uint32_t doomed_stamp);
+  void AddSteps(const std::vector<carving_internal::WalkStep>& path, std::uint32_t ray_slot);
+  bool WalkSegment(const RayRecord& ray, Cell start, int entry, Cell stop,
+                   std::vector<carving_internal::WalkStep>* path, bool* reached_stop) const;
   std::uint32_t NewRay(std::uint32_t camera_slot, std::uint32_t point_slot);
   void DeleteRay(std::uint32_t ray_slot);
   bool CameraEntryLive(std::uint64_t entry) const;
@@ -129,6 +169,15 @@ class Carver::Impl {
   // carver_manifold.cc: O, its boundary, growing and shrinking.
   static bool InO(Cell c) { return (c->info().flags & carving_internal::kInO) != 0; }
   bool IsFinite(Cell c) const { return !dt_.is_infinite(c); }
+  // A retired cell whose destruction would lose or duplicate emitted
+  // surface: in O, or next to an O cell.
+  static bool CarriesEmittedSurface(Cell c) {
+    if (InO(c)) return true;
+    for (int i = 0; i < 4; ++i) {
+      if (InO(c->neighbor(i))) return true;
+    }
+    return false;
+  }
   bool CanJoin(Cell c) const;
   bool CanLeave(Cell c) const;
   bool SingleCellTest(Cell c, bool adding) const;
@@ -159,6 +208,7 @@ class Carver::Impl {
   RetiredSurfaceSink* sink_;
   Dt dt_;
   std::int64_t w1_, w2_, w3_, threshold_;
+  bool spread_marks_dirty_ = false;  // a cell's vote can free it without a traversal
 
   std::uint64_t next_cell_id_ = 1;
   std::uint32_t stamp_ = 0;
@@ -188,7 +238,7 @@ class Carver::Impl {
   Eigen::Vector3d newest_camera_ = Eigen::Vector3d::Zero();
   bool have_camera_ = false;
 
-  std::vector<Cell> dirty_;   // cells whose vote rose in this update
+  std::vector<Cell> dirty_;   // cells whose vote may have risen in this update
   std::vector<Cell> shrunk_;  // cells removed from O in this update
   CarverStats stats_;
   CarverStats totals_;

@@ -38,7 +38,7 @@ bool Carver::Impl::CanJoin(Cell c) const {
   const carving_internal::CellInfo& info = c->info();
   if (info.flags & (kInO | kLocked | kRetired)) return false;
   if (options_.require_traversal && info.traversals == 0) return false;
-  return info.vote >= threshold_;
+  return w1_ * info.traversals >= threshold_ || Vote(c) >= threshold_;
 }
 
 bool Carver::Impl::CanLeave(Cell c) const {
@@ -121,7 +121,7 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
 void Carver::Impl::Grow() {
   std::priority_queue<QueueEntry, std::vector<QueueEntry>, GrowOrder> queue;
   auto push = [&](Cell c) {
-    if (CanJoin(c)) queue.push({c->info().vote, c->info().id, c});
+    if (CanJoin(c)) queue.push({Vote(c), c->info().id, c});
   };
   auto has_o_neighbour = [](Cell c) {
     for (int i = 0; i < 4; ++i) {
@@ -232,7 +232,7 @@ void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targ
   std::unordered_set<std::uint64_t> expanded;
   auto push = [&](Cell c) {
     if (c->info().stamp == in_region && CanLeave(c)) {
-      queue.push({c->info().vote, c->info().id, c});
+      queue.push({Vote(c), c->info().id, c});
     }
   };
   auto remove = [&](Cell c) {

@@ -141,8 +141,7 @@ void Carver::Impl::RemoveRetiredVertices(const std::vector<Vertex>& candidates,
     for (std::uint32_t r : pt.rays) DeleteRay(r);
     pt.rays.clear();
   }
-  const AffectedRays affected = CollectAffectedRays(destroyed);
-  UndoAffected(affected);
+  const AffectedRays affected = UntraceAround(destroyed);
   std::vector<Cell> fresh;
   for (const Vertex& v : removable) {
     if (v->info().kind == VertexKind::kPoint) {
@@ -162,7 +161,7 @@ void Carver::Impl::RemoveRetiredVertices(const std::vector<Vertex>& candidates,
     ++stats_.vertices_removed;
   }
   ++epoch_;
-  RedoAffected(affected);
+  RetraceAround(affected);
 }
 
 void Carver::Impl::Retire(bool everything) {

@@ -23,18 +23,23 @@ inline constexpr std::uint8_t kInO = 1;      // outside set O (carved, free spac
 inline constexpr std::uint8_t kLocked = 2;   // O-status frozen (near retired space)
 inline constexpr std::uint8_t kRetired = 4;  // surface already emitted to the sink
 
-// Votes are integers in units of 1/kVoteScale of one w1 vote, so that
-// tracing and untracing the same ray restores the value bit for bit (float
-// sums would drift with the order of operations).
+// Votes are integers in units of 1/kVoteScale of one w1 vote (exact: no
+// drift with the order of operations).
 inline constexpr std::int64_t kVoteScale = 1000;
 
+// A cell stores only counts of the live rays crossing it; its vote, which
+// includes the Inverse Cone spreading of the rays crossing its neighbours,
+// is evaluated from the counts around it when needed (Carver::Impl::Vote).
 struct CellInfo {
-  std::int64_t vote = 0;          // sum of live rays' contributions, kVoteScale units
-  std::uint64_t id = 0;           // stable id from a counter; 0 = fresh from CGAL
-  std::uint32_t traversals = 0;   // live rays whose walk crosses this cell
+  std::uint64_t id = 0;          // stable id from a counter; 0 = fresh from CGAL
+  std::uint32_t traversals = 0;  // live rays whose walk crosses this cell
+  // lateral[j]: live rays crossing this cell strictly between their camera
+  // cell and their point's cell that neither enter nor leave through facet j
+  // (the facets across which the Inverse Cone spreads their vote).
+  std::uint32_t lateral[4] = {0, 0, 0, 0};
   std::uint32_t stamp = 0;        // scratch marker for de-duplicated local sets
   std::uint32_t stamp2 = 0;       // second scratch marker (nested sets)
-  std::uint32_t dirty_stamp = 0;  // update in which the vote last increased
+  std::uint32_t dirty_stamp = 0;  // update in which the cell was last traversed
   std::uint8_t flags = 0;
   // (ray slot << 32 | ray generation) of rays that traversed this cell;
   // entries whose generation no longer matches are stale and compacted lazily.

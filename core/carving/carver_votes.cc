@@ -1,6 +1,9 @@
 // Ray walks and the exact vote bookkeeping (invariant in carver_impl_internal.h).
 #include <algorithm>
 #include <cassert>
+#include <cmath>
+
+#include <Eigen/Core>
 
 #include "core/carving/carver_impl_internal.h"
 
@@ -78,53 +81,73 @@ void Carver::Impl::CompactRayList(Cell cell) {
              list.end());
 }
 
-void Carver::Impl::AddVote(Cell cell, std::int64_t delta) {
+void Carver::Impl::MarkDirty(Cell cell) {
   carving_internal::CellInfo& info = cell->info();
-  info.vote += delta;
-  assert(info.vote >= 0);
-  if (delta > 0 && info.dirty_stamp != update_counter_) {
-    info.dirty_stamp = update_counter_;
-    dirty_.push_back(cell);
+  if (info.dirty_stamp == update_counter_) return;
+  info.dirty_stamp = update_counter_;
+  dirty_.push_back(cell);
+}
+
+std::int64_t Carver::Impl::Vote(Cell x) const {
+  const carving_internal::CellInfo& info = x->info();
+  std::int64_t vote = w1_ * info.traversals;
+  if (w2_ == 0 && w3_ == 0) return vote;
+  for (int j = 0; j < 4; ++j) {
+    const Cell n = x->neighbor(j);
+    if (dt_.is_infinite(n)) continue;
+    // n spreads w2 into x across their common facet...
+    vote += w2_ * n->info().lateral[n->index(x)];
+    if (w3_ == 0) continue;
+    // ...and every other neighbour c of n spreading into n passes w3 on to x.
+    for (int l = 0; l < 4; ++l) {
+      const Cell c = n->neighbor(l);
+      if (c == x || dt_.is_infinite(c)) continue;
+      vote += w3_ * c->info().lateral[c->index(n)];
+    }
   }
+  return vote;
 }
 
 void Carver::Impl::ApplyPath(const std::vector<WalkStep>& path, int sign, std::uint64_t ray_entry) {
-  const std::size_t n = path.size();
-  for (std::size_t k = 0; k < n; ++k) {
-    const WalkStep& step = path[k];
+  const bool spread = w2_ != 0 || w3_ != 0;
+  for (const WalkStep& step : path) {
     const Cell c = step.cell;
-    AddVote(c, sign * w1_);
+    carving_internal::CellInfo& info = c->info();
+    // Inverse cone: the cells strictly between the camera cell and the
+    // point's cell spread across their lateral facets.
+    const bool middle = spread && step.entry >= 0 && step.exit >= 0;
     if (sign > 0) {
-      ++c->info().traversals;
-      auto& list = c->info().rays;
-      if (list.size() >= 2 * static_cast<std::size_t>(c->info().traversals) + 8) {
-        CompactRayList(c);
-      }
+      ++info.traversals;
+      auto& list = info.rays;
+      if (list.size() >= 2 * static_cast<std::size_t>(info.traversals) + 8) CompactRayList(c);
       list.push_back(ray_entry | EntryStepCode(step.entry, step.exit));
+      MarkDirty(c);
+      if (middle && spread_marks_dirty_) MarkSpreadDirty(c, step.entry, step.exit);
     } else {
-      assert(c->info().traversals > 0);
-      --c->info().traversals;
+      assert(info.traversals > 0);
+      --info.traversals;
     }
-    // Inverse cone: lateral neighbours of the cells strictly between the
-    // camera cell and the point's cell, then their other neighbours.
-    if (k == 0 || k + 1 == n) continue;
-    SpreadStep(c, step.entry, step.exit, sign);
+    if (!middle) continue;
+    for (int j = 0; j < 4; ++j) {
+      if (j == step.entry || j == step.exit) continue;
+      assert(sign > 0 || info.lateral[j] > 0);
+      info.lateral[j] += static_cast<std::uint32_t>(sign);
+    }
   }
 }
 
-void Carver::Impl::SpreadStep(Cell c, int entry, int exit, int sign) {
-  if (w2_ == 0 && w3_ == 0) return;
+// Only needed when a cell can become free without being traversed itself
+// (require_traversal off, or a threshold above one traversal's w1).
+void Carver::Impl::MarkSpreadDirty(Cell c, int entry, int exit) {
   for (int j = 0; j < 4; ++j) {
     if (j == entry || j == exit) continue;
     const Cell lateral = c->neighbor(j);
     if (dt_.is_infinite(lateral)) continue;
-    if (w2_ != 0) AddVote(lateral, sign * w2_);
+    MarkDirty(lateral);
     if (w3_ == 0) continue;
-    const int back = lateral->index(c);
     for (int l = 0; l < 4; ++l) {
-      if (l == back) continue;
       const Cell second = lateral->neighbor(l);
-      if (!dt_.is_infinite(second)) AddVote(second, sign * w3_);
+      if (second != c && !dt_.is_infinite(second)) MarkDirty(second);
     }
   }
 }
@@ -165,97 +188,272 @@ void Carver::Impl::UntraceRay(std::uint32_t ray_slot) {
   ++ray.generation;  // makes its entries in the cells' ray lists stale
 }
 
-// Rays with a contribution on a cell of `destroyed`: those traversing one,
-// and those whose ICH spreading (known from the entry/exit facets stored
-// with each ray-list entry) reaches one. All are re-walked: untraced in the
-// unchanged triangulation, retraced after the change. (Redoing only the
-// spreading of the affected steps of rays whose path survives would save
-// little: on street data > 90% of affected rays traverse a destroyed cell.)
-AffectedRays Carver::Impl::CollectAffectedRays(const std::vector<Cell>& destroyed) {
+// The steps of live rays on a cell of `destroyed` (a ray's counts live on
+// the cells it crosses; the spreading is evaluated from the current
+// neighbours, so rays that only spread into destroyed cells need nothing).
+// Each such ray's runs of consecutive destroyed steps are subtracted now and
+// walked again by RetraceAround once the cells are replaced.
+AffectedRays Carver::Impl::UntraceAround(const std::vector<Cell>& destroyed) {
   AffectedRays out;
   if (destroyed.empty()) return out;
-  const std::uint32_t stamp = NewStamp();
-  const std::uint32_t ray_mark = stamp;
-  std::vector<Cell> ring;
-  for (const Cell& c : destroyed) {
-    if (c->info().stamp == stamp) continue;
-    c->info().stamp = stamp;
-    ring.push_back(c);
-  }
-  // Contributions reach two facet steps (w2, w3) from a traversed cell.
-  const int steps = (w2_ == 0 && w3_ == 0) ? 0 : (w3_ == 0 ? 1 : 2);
-  std::size_t begin = 0;
-  for (int s = 0; s < steps; ++s) {
-    const std::size_t end = ring.size();
-    for (std::size_t k = begin; k < end; ++k) {
-      for (int i = 0; i < 4; ++i) {
-        const Cell n = ring[k]->neighbor(i);
-        if (n->info().stamp == stamp || dt_.is_infinite(n)) continue;
-        n->info().stamp = stamp;
-        ring.push_back(n);
-      }
-    }
-    begin = end;
-  }
   const std::uint32_t doomed = NewStamp();
-  for (const Cell& c : destroyed) c->info().stamp2 = doomed;
-  auto spreads_into_doomed = [&](const Cell& c, int entry, int exit) {
-    for (int j = 0; j < 4; ++j) {
-      if (j == entry || j == exit) continue;
-      const Cell lateral = c->neighbor(j);
-      if (dt_.is_infinite(lateral)) continue;
-      if (lateral->info().stamp2 == doomed) return true;
-      if (steps < 2) continue;
-      for (int l = 0; l < 4; ++l) {
-        const Cell second = lateral->neighbor(l);
-        if (second != c && !dt_.is_infinite(second) && second->info().stamp2 == doomed) {
-          return true;
-        }
-      }
-    }
-    return false;
-  };
-  // Rays traversing a doomed cell.
+  std::vector<Cell> doomed_cells;
   for (const Cell& c : destroyed) {
-    if (c->info().stamp2 != doomed) continue;
+    if (c->info().stamp2 == doomed) continue;
+    c->info().stamp2 = doomed;
+    doomed_cells.push_back(c);
+  }
+  std::vector<RayTouch> touches;
+  for (const Cell& c : doomed_cells) {
     for (std::uint64_t e : c->info().rays) {
       if (!RayEntryLive(e)) continue;
-      const auto slot = static_cast<std::uint32_t>(e >> 32);
-      if (rays_[slot].mark == ray_mark) continue;
-      rays_[slot].mark = ray_mark;
-      out.full.push_back(slot);
+      const int code = static_cast<int>((e >> kEntryCodeShift) & 0x3F);
+      touches.push_back({static_cast<std::uint32_t>(e >> 32), c, (code >> 3) - 1, (code & 7) - 1});
     }
   }
-  if (steps > 0) {
-    for (const Cell& c : ring) {
-      if (c->info().stamp2 == doomed) continue;
-      for (std::uint64_t e : c->info().rays) {
-        if (!RayEntryLive(e)) continue;
-        const auto slot = static_cast<std::uint32_t>(e >> 32);
-        if (rays_[slot].mark == ray_mark) continue;
-        const int code = static_cast<int>((e >> kEntryCodeShift) & 0x3F);
-        const int entry = (code >> 3) - 1;
-        const int exit = (code & 7) - 1;
-        if (entry < 0 || exit < 0) continue;  // first and last cells do not spread
-        if (spreads_into_doomed(c, entry, exit)) {
-          rays_[slot].mark = ray_mark;
-          out.full.push_back(slot);
-        }
-      }
-    }
-  }
+  if (touches.empty()) return out;
   // Deterministic order (slots and ids are allocated deterministically).
-  std::sort(out.full.begin(), out.full.end());
+  std::stable_sort(touches.begin(), touches.end(),
+                   [](const RayTouch& a, const RayTouch& b) { return a.ray < b.ray; });
+  for (std::size_t k = 0; k < touches.size();) {
+    std::size_t n = k + 1;
+    while (n < touches.size() && touches[n].ray == touches[k].ray) ++n;
+    if (!PlanLocalRetrace(&touches[k], n - k, doomed, &out.local)) {
+      UntraceRay(touches[k].ray);
+      out.full.push_back(touches[k].ray);
+    }
+    k = n;
+  }
   return out;
 }
 
-void Carver::Impl::UndoAffected(const AffectedRays& affected) {
-  for (std::uint32_t r : affected.full) {
-    if (rays_[r].state == RayState::kTraced) UntraceRay(r);
+// Splits one ray's touching steps into runs of consecutive steps (a step's
+// successor is the neighbour across its exit facet), records for each run
+// where RetraceAround resumes and stops, and subtracts the runs. Between runs
+// the path crosses unchanged cells whose contributions stay. False (nothing
+// changed) when the touches do not chain into runs: the caller untraces the
+// ray entirely.
+bool Carver::Impl::PlanLocalRetrace(const RayTouch* touches, std::size_t count,
+                                    std::uint32_t doomed_stamp, std::vector<LocalRetrace>* plans) {
+  auto find = [&](const Cell& cell) -> std::ptrdiff_t {
+    for (std::size_t k = 0; k < count; ++k) {
+      if (touches[k].cell == cell) return static_cast<std::ptrdiff_t>(k);
+    }
+    return -1;
+  };
+  static thread_local std::vector<WalkStep> run;
+  static thread_local std::vector<WalkStep> all_runs;
+  all_runs.clear();
+  const std::size_t first_plan = plans->size();
+  for (std::size_t k = 0; k < count; ++k) {
+    const RayTouch& head = touches[k];
+    if (head.entry >= 0 && find(head.cell->neighbor(head.entry)) >= 0) continue;  // not a run start
+    LocalRetrace plan;
+    plan.ray = head.ray;
+    if (head.entry < 0) {
+      plan.resume = LocalRetrace::Resume::kAtCamera;
+    } else if (head.cell->info().stamp2 == doomed_stamp) {
+      // The step before the run is unchanged: resume through its exit facet.
+      plan.resume = LocalRetrace::Resume::kThroughFacet;
+      plan.resume_cell = head.cell->neighbor(head.entry);
+      plan.resume_facet = plan.resume_cell->index(head.cell);
+    } else {
+      plan.resume = LocalRetrace::Resume::kInCell;
+      plan.resume_cell = head.cell;
+      plan.resume_facet = head.entry;
+    }
+    run.clear();
+    std::ptrdiff_t at = static_cast<std::ptrdiff_t>(k);
+    while (at >= 0 && run.size() <= count) {
+      const RayTouch& step = touches[at];
+      run.push_back({step.cell, static_cast<std::int8_t>(step.entry),
+                     static_cast<std::int8_t>(step.exit)});
+      if (step.exit < 0) break;
+      const Cell next = step.cell->neighbor(step.exit);
+      at = find(next);
+      if (at < 0) {
+        plan.stop = next;
+        plan.stop_entry = next->index(step.cell);
+      }
+    }
+    plans->push_back(plan);
+    all_runs.insert(all_runs.end(), run.begin(), run.end());
   }
+  if (all_runs.size() != count) {  // a cycle or a gap: inconsistent ray lists
+    plans->resize(first_plan);
+    return false;
+  }
+  SubtractSteps(all_runs, touches[0].ray, true, doomed_stamp);
+  ++stats_.rays_untraced;
+  return true;
 }
 
-void Carver::Impl::RedoAffected(const AffectedRays& affected) {
+// Removes the steps' contributions and their ray-list entries (cells about
+// to be destroyed, stamp2 == doomed_stamp when skip_doomed, keep theirs:
+// they go with them).
+void Carver::Impl::SubtractSteps(const std::vector<WalkStep>& path, std::uint32_t ray_slot,
+                                 bool skip_doomed, std::uint32_t doomed_stamp) {
+  const std::uint32_t generation = rays_[ray_slot].generation & kEntryGenerationMask;
+  for (const WalkStep& step : path) {
+    if (skip_doomed && step.cell->info().stamp2 == doomed_stamp) continue;
+    auto& list = step.cell->info().rays;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::uint64_t e = list[k];
+      if (static_cast<std::uint32_t>(e >> 32) == ray_slot &&
+          (e & kEntryGenerationMask) == generation) {
+        list[k] = list.back();
+        list.pop_back();
+        break;
+      }
+    }
+  }
+  ApplyPath(path, -1, 0);
+  stats_.cells_traversed += path.size();
+}
+
+void Carver::Impl::AddSteps(const std::vector<WalkStep>& path, std::uint32_t ray_slot) {
+  const std::uint64_t entry = (static_cast<std::uint64_t>(ray_slot) << 32) |
+                              (rays_[ray_slot].generation & kEntryGenerationMask);
+  ApplyPath(path, +1, entry);
+  stats_.cells_traversed += path.size();
+}
+
+// Walks `ray` from `start` (entered by `entry`, -1: the camera cell) until
+// the cell `stop` (excluded; null: none) or the ray's point.
+bool Carver::Impl::WalkSegment(const RayRecord& ray, Cell start, int entry, Cell stop,
+                               std::vector<WalkStep>* path, bool* reached_stop) const {
+  path->clear();
+  *reached_stop = false;
+  if (start == Cell() || dt_.is_infinite(start)) return false;
+  carving_internal::RayWalker walker(dt_, cameras_[ray.camera].center, points_[ray.point].vertex);
+  walker.Start(start, entry);
+  const std::size_t bound = dt_.number_of_cells() + 1;
+  while (path->size() < bound) {
+    const Cell cell = walker.cell();
+    if (cell == stop) {
+      *reached_stop = true;
+      return true;
+    }
+    const auto in = static_cast<std::int8_t>(walker.entry());
+    if (walker.AtTarget()) {
+      path->push_back({cell, in, -1});
+      return true;
+    }
+    const int exit = walker.Exit();
+    if (exit < 0) return false;
+    path->push_back({cell, in, static_cast<std::int8_t>(exit)});
+    if (!walker.Move(exit)) return false;
+  }
+  return false;
+}
+
+// The old steps of `ray` outside its runs (still counted), walked in the
+// current triangulation: from the camera, jumping over each run from its
+// resume point to its stop.
+bool Carver::Impl::WalkOutsideRuns(const RayRecord& ray, const LocalRetrace* runs,
+                                   std::size_t count, std::vector<WalkStep>* path) {
+  path->clear();
+  carving_internal::RayWalker walker(dt_, cameras_[ray.camera].center, points_[ray.point].vertex);
+  auto jump = [&](const LocalRetrace& run) {
+    if (run.stop == Cell()) return false;
+    walker.Start(run.stop, run.stop_entry);
+    return true;
+  };
+  const LocalRetrace* at_camera = nullptr;
+  for (std::size_t k = 0; k < count; ++k) {
+    if (runs[k].resume == LocalRetrace::Resume::kAtCamera) at_camera = &runs[k];
+  }
+  if (at_camera != nullptr) {
+    if (!jump(*at_camera)) return true;
+  } else {
+    const Cell start = CameraCell(cameras_[ray.camera], points_[ray.point].vertex->cell());
+    if (start == Cell()) return false;
+    walker.Start(start, -1);
+  }
+  const std::size_t bound = dt_.number_of_cells() + 1;
+  while (path->size() < bound) {
+    const Cell cell = walker.cell();
+    const auto in = static_cast<std::int8_t>(walker.entry());
+    const LocalRetrace* run = nullptr;
+    for (std::size_t k = 0; k < count && run == nullptr; ++k) {
+      if (runs[k].resume != LocalRetrace::Resume::kAtCamera && runs[k].resume_cell == cell) {
+        run = &runs[k];
+      }
+    }
+    if (run != nullptr) {
+      if (run->resume == LocalRetrace::Resume::kThroughFacet) {
+        path->push_back({cell, in, static_cast<std::int8_t>(run->resume_facet)});
+      }
+      if (!jump(*run)) return true;
+      continue;
+    }
+    if (walker.AtTarget()) {
+      path->push_back({cell, in, -1});
+      return true;
+    }
+    const int exit = walker.Exit();
+    if (exit < 0) return false;
+    path->push_back({cell, in, static_cast<std::int8_t>(exit)});
+    if (!walker.Move(exit)) return false;
+  }
+  return false;
+}
+
+void Carver::Impl::RetraceAround(const AffectedRays& affected) {
+  static thread_local std::vector<WalkStep> path;
+  static thread_local std::vector<WalkStep> added;
+  const std::vector<LocalRetrace>& plans = affected.local;
+  for (std::size_t k = 0; k < plans.size();) {
+    std::size_t n = k + 1;
+    while (n < plans.size() && plans[n].ray == plans[k].ray) ++n;
+    const std::uint32_t slot = plans[k].ray;
+    RayRecord& ray = rays_[slot];
+    added.clear();
+    bool ok = true;
+    bool same_end = true;
+    for (std::size_t r = k; r < n && ok; ++r) {
+      const LocalRetrace& plan = plans[r];
+      Cell start;
+      int entry = -1;
+      switch (plan.resume) {
+        case LocalRetrace::Resume::kAtCamera:
+          start = CameraCell(cameras_[ray.camera], points_[ray.point].vertex->cell());
+          break;
+        case LocalRetrace::Resume::kInCell:
+          start = plan.resume_cell;
+          entry = plan.resume_facet;
+          break;
+        case LocalRetrace::Resume::kThroughFacet:
+          start = plan.resume_cell->neighbor(plan.resume_facet);
+          entry = start->index(plan.resume_cell);
+          break;
+      }
+      bool reached_stop = false;
+      ok = WalkSegment(ray, start, entry, plan.stop, &path, &reached_stop);
+      // A new cell incident to the point can end the ray inside a run.
+      if (plan.stop != Cell() && !reached_stop) same_end = false;
+      added.insert(added.end(), path.begin(), path.end());
+    }
+    if (ok && same_end) {
+      AddSteps(added, slot);
+      ++stats_.rays_retraced;
+      k = n;
+      continue;
+    }
+    // The path now ends earlier (or, never seen, a walk failed): remove what
+    // is left of the old path and trace the ray from scratch.
+    if (WalkOutsideRuns(ray, &plans[k], n - k, &path)) {
+      SubtractSteps(path, slot, false, 0);
+      ray.state = RayState::kIdle;
+      ++ray.generation;
+      if (TraceRay(slot)) ++stats_.rays_retraced;
+    } else {
+      ++stats_.walk_failures;
+      ray.state = RayState::kIdle;
+      ++ray.generation;
+    }
+    k = n;
+  }
   for (std::uint32_t r : affected.full) {
     if (rays_[r].state == RayState::kIdle && TraceRay(r)) ++stats_.rays_retraced;
   }

@@ -93,77 +93,92 @@ Cell LocatePerturbed(const Dt& dt, const Point& c, Cell hint) {
   }
 }
 
+void RayWalker::Start(Cell cell, int entry) {
+  cell_ = cell;
+  entry_ = entry;
+  fresh_ = true;
+}
+
+int RayWalker::Exit() {
+  int f[3];
+  if (fresh_) {
+    // No carried-over edge sides: test every facet but the entry one. In the
+    // camera cell q must also lie beyond the facet (c' is inside the cell, so
+    // the line crosses two facets and only one faces q).
+    for (int i = 0; i < 4; ++i) {
+      if (i == entry_) continue;
+      FacetTowardInside(i, f);
+      const Point& a = cell_->vertex(f[0])->point();
+      const Point& b = cell_->vertex(f[1])->point();
+      const Point& d = cell_->vertex(f[2])->point();
+      if (entry_ < 0 && CGAL::orientation(a, b, d, qp_) != CGAL::NEGATIVE) continue;
+      if (LineThroughTriangle(c_, qp_, a, b, d)) {
+        exit_side_ = LineSide(c_, qp_, a, b);
+        return i;
+      }
+    }
+    return -1;
+  }
+  // Only the three edges from the apex (the vertex opposite the entry facet)
+  // need new predicates; the entry facet's edges are known.
+  const Vertex apex = cell_->vertex(entry_);
+  int apex_side[4] = {0, 0, 0, 0};
+  for (int i = 0; i < 4; ++i) {
+    if (i != entry_) apex_side[i] = LineSide(c_, qp_, apex->point(), cell_->vertex(i)->point());
+  }
+  auto side = [&](int u, int w) {
+    if (u == entry_) return apex_side[w];
+    if (w == entry_) return -apex_side[u];
+    const Vertex vu = cell_->vertex(u);
+    const Vertex vw = cell_->vertex(w);
+    for (int k = 0; k < 3; ++k) {
+      if (crossed_[k] == vu) return crossed_[(k + 1) % 3] == vw ? crossed_side_ : -crossed_side_;
+    }
+    return 0;  // unreachable for a valid entry facet
+  };
+  for (int i = 0; i < 4; ++i) {
+    if (i == entry_) continue;
+    FacetTowardInside(i, f);
+    const int s1 = side(f[0], f[1]);
+    if (s1 != 0 && side(f[1], f[2]) == s1 && side(f[2], f[0]) == s1) {
+      exit_side_ = s1;
+      return i;
+    }
+  }
+  return -1;
+}
+
+bool RayWalker::Move(int exit) {
+  int f[3];
+  FacetTowardInside(exit, f);
+  for (int k = 0; k < 3; ++k) crossed_[k] = cell_->vertex(f[k]);
+  crossed_side_ = exit_side_;
+  fresh_ = false;
+  const Cell next = cell_->neighbor(exit);
+  if (dt_.is_infinite(next)) return false;
+  entry_ = next->index(cell_);
+  cell_ = next;
+  return true;
+}
+
 bool WalkToVertex(const Dt& dt, Cell start, const Point& c, Vertex q, std::vector<WalkStep>* path) {
   path->clear();
   if (start == Cell() || dt.is_infinite(start)) return false;
-  const Point& qp = q->point();
-  Cell cell = start;
-  int entry = -1;
-  // Sides of the line along the edges of the facet just crossed: for its
-  // vertices (x0, x1, x2) in the previous cell's inward order, the directed
-  // edges x0x1, x1x2, x2x0 all have side `crossed_side`.
-  Vertex crossed[3];
-  int crossed_side = 0;
+  RayWalker walker(dt, c, q);
+  walker.Start(start, -1);
   // A bound that no correct walk reaches (each cell is crossed at most once);
   // it only turns a predicate bug into a counted failure instead of a hang.
   const std::size_t bound = dt.number_of_cells() + 1;
   while (path->size() < bound) {
-    if (cell->has_vertex(q)) {
-      path->push_back({cell, static_cast<std::int8_t>(entry), -1});
+    const auto entry = static_cast<std::int8_t>(walker.entry());
+    if (walker.AtTarget()) {
+      path->push_back({walker.cell(), entry, -1});
       return true;
     }
-    int exit = -1;
-    int exit_side = 0;
-    int f[3];
-    if (entry < 0) {
-      for (int i = 0; i < 4 && exit < 0; ++i) {
-        FacetTowardInside(i, f);
-        const Point& a = cell->vertex(f[0])->point();
-        const Point& b = cell->vertex(f[1])->point();
-        const Point& d = cell->vertex(f[2])->point();
-        if (CGAL::orientation(a, b, d, qp) != CGAL::NEGATIVE) continue;
-        if (LineThroughTriangle(c, qp, a, b, d)) {
-          exit = i;
-          exit_side = LineSide(c, qp, a, b);
-        }
-      }
-    } else {
-      // Only the three edges from the apex (the vertex opposite the entry
-      // facet) need new predicates; the entry facet's edges are known.
-      const Vertex apex = cell->vertex(entry);
-      int apex_side[4] = {0, 0, 0, 0};
-      for (int i = 0; i < 4; ++i) {
-        if (i != entry) apex_side[i] = LineSide(c, qp, apex->point(), cell->vertex(i)->point());
-      }
-      auto side = [&](int u, int w) {
-        if (u == entry) return apex_side[w];
-        if (w == entry) return -apex_side[u];
-        const Vertex vu = cell->vertex(u);
-        const Vertex vw = cell->vertex(w);
-        for (int k = 0; k < 3; ++k) {
-          if (crossed[k] == vu) return crossed[(k + 1) % 3] == vw ? crossed_side : -crossed_side;
-        }
-        return 0;  // unreachable for a valid entry facet
-      };
-      for (int i = 0; i < 4 && exit < 0; ++i) {
-        if (i == entry) continue;
-        FacetTowardInside(i, f);
-        const int s1 = side(f[0], f[1]);
-        if (s1 != 0 && side(f[1], f[2]) == s1 && side(f[2], f[0]) == s1) {
-          exit = i;
-          exit_side = s1;
-        }
-      }
-    }
+    const int exit = walker.Exit();
     if (exit < 0) return false;
-    FacetTowardInside(exit, f);
-    for (int k = 0; k < 3; ++k) crossed[k] = cell->vertex(f[k]);
-    crossed_side = exit_side;
-    path->push_back({cell, static_cast<std::int8_t>(entry), static_cast<std::int8_t>(exit)});
-    const Cell next = cell->neighbor(exit);
-    if (dt.is_infinite(next)) return false;
-    entry = next->index(cell);
-    cell = next;
+    path->push_back({walker.cell(), entry, static_cast<std::int8_t>(exit)});
+    if (!walker.Move(exit)) return false;
   }
   return false;
 }

@@ -30,6 +30,40 @@ int PerturbedOrientation(const Point& a, const Point& b, const Point& d, const P
 // is outside the convex hull. `hint` may be null.
 Cell LocatePerturbed(const Dt& dt, const Point& c, Cell hint);
 
+// One straight walk along the perturbed line c'q, a cell at a time, so that
+// callers can start or stop anywhere on the path (the local retrace after an
+// insertion starts next to the changed cells and stops behind them).
+class RayWalker {
+ public:
+  RayWalker(const Dt& dt, const Point& c, Vertex q) : dt_(dt), c_(c), q_(q), qp_(q->point()) {}
+
+  // Starts in `cell`, entered through facet `entry` (-1: `cell` contains c').
+  void Start(Cell cell, int entry);
+  Cell cell() const { return cell_; }
+  int entry() const { return entry_; }
+  // The walk ends in the first cell incident to q.
+  bool AtTarget() const { return cell_->has_vertex(q_); }
+  // The facet the line leaves the current cell by, -1 when none is found
+  // (impossible with exact predicates; callers count it as a failure).
+  int Exit();
+  // Moves through `exit` (from Exit()); false when the next cell is infinite.
+  bool Move(int exit);
+
+ private:
+  const Dt& dt_;
+  const Point& c_;
+  Vertex q_;
+  const Point& qp_;
+  Cell cell_;
+  int entry_ = -1;
+  bool fresh_ = true;  // no facet crossed yet: the entry facet's edge sides are unknown
+  // Vertices (x0, x1, x2) of the facet just crossed in the previous cell's
+  // inward order; the directed edges x0x1, x1x2, x2x0 all have side crossed_side_.
+  Vertex crossed_[3];
+  int crossed_side_ = 0;
+  int exit_side_ = 0;
+};
+
 // Walks from `start` (the cell of the perturbed c) to vertex q. Appends the
 // traversed cells to *path (cleared first). Returns false when the walk
 // leaves the finite triangulation or finds no exit (counted by callers as a
