@@ -129,6 +129,19 @@ class ParseVisitor {
     value = std::move(parsed);
   }
 
+  void Field(const char* key, Eigen::Vector3d& value) {
+    std::vector<double> list{value.x(), value.y(), value.z()};
+    const std::size_t errors_before = context_.errors.size();
+    Field(key, list);
+    if (context_.errors.size() != errors_before) return;
+    if (list.size() != 3) {
+      const YAML::Node* node = Find(key);
+      context_.Error(node->Mark(), prefix_ + key, "expected 3 numbers [x, y, z]");
+      return;
+    }
+    value = Eigen::Vector3d(list[0], list[1], list[2]);
+  }
+
   template <typename E>
   void Enum(const char* key, E& value, const EnumNames<E>& names) {
     const YAML::Node* node = Find(key);
@@ -209,6 +222,18 @@ template <>
 constexpr bool kCheckedBySection<GpsdOptions> = false;
 template <>
 constexpr bool kCheckedBySection<NmeaSerialOptions> = false;
+template <>
+constexpr bool kCheckedBySection<LogFileOptions> = false;
+template <>
+constexpr bool kCheckedBySection<SocketCanOptions> = false;
+template <>
+constexpr bool kCheckedBySection<CanOdometryOptions> = false;
+template <>
+constexpr bool kCheckedBySection<CanSignalMapping> = false;
+
+template <typename S>
+void LocateFailedCheck(const YAML::Node& node, const std::string& prefix, const S& options,
+                       const ParseVisitor& visitor, ParseContext& context);
 
 template <typename S>
 void ParseSection(const YAML::Node& node, const std::string& prefix, S& options,
@@ -218,7 +243,12 @@ void ParseSection(const YAML::Node& node, const std::string& prefix, S& options,
   VisitOptions(visitor, options);
   visitor.ReportUnknown();
   if (!context.report || context.errors.size() != errors_before) return;
-  if constexpr (!kCheckedBySection<S>) return;
+  if constexpr (kCheckedBySection<S>) LocateFailedCheck(node, prefix, options, visitor, context);
+}
+
+template <typename S>
+void LocateFailedCheck(const YAML::Node& node, const std::string& prefix, const S& options,
+                       const ParseVisitor& visitor, ParseContext& context) {
   const std::string reason = options.Check();
   if (reason.empty()) return;
   // Find the key that causes it: the first one whose removal changes the
@@ -272,6 +302,10 @@ class EmitVisitor {
     out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (double v : value) out_ << FormatNumber(v);
     out_ << YAML::EndSeq;
+  }
+  void Field(const char* key, Eigen::Vector3d& value) {
+    std::vector<double> list{value.x(), value.y(), value.z()};
+    Field(key, list);
   }
   template <typename E>
   void Enum(const char* key, E& value, const EnumNames<E>& names) {

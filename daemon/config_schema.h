@@ -71,8 +71,18 @@ void VisitOptions(V& v, ReplayOptions& o) {
 inline constexpr EnumNames<CameraDriver> kCameraDriverNames = {{"none", CameraDriver::kNone},
                                                                {"v4l2", CameraDriver::kV4l2},
                                                                {"aravis", CameraDriver::kAravis}};
-inline constexpr EnumNames<GnssDriver> kGnssDriverNames = {
-    {"none", GnssDriver::kNone}, {"gpsd", GnssDriver::kGpsd}, {"nmea", GnssDriver::kNmea}};
+inline constexpr EnumNames<GnssDriver> kGnssDriverNames = {{"none", GnssDriver::kNone},
+                                                           {"gpsd", GnssDriver::kGpsd},
+                                                           {"nmea", GnssDriver::kNmea},
+                                                           {"nmea_log", GnssDriver::kNmeaLog}};
+inline constexpr EnumNames<CanDriver> kCanDriverNames = {{"none", CanDriver::kNone},
+                                                         {"socketcan", CanDriver::kSocketcan},
+                                                         {"candump_log", CanDriver::kCandumpLog}};
+inline constexpr EnumNames<FixQuality> kFixQualityNames = {{"gps", FixQuality::kGps},
+                                                           {"dgps", FixQuality::kDgps},
+                                                           {"pps", FixQuality::kPps},
+                                                           {"rtk_fixed", FixQuality::kRtkFixed},
+                                                           {"rtk_float", FixQuality::kRtkFloat}};
 
 template <typename V>
 void VisitOptions(V& v, V4l2Options& o) {
@@ -125,12 +135,96 @@ void VisitOptions(V& v, NmeaSerialOptions& o) {
 }
 
 template <typename V>
+void VisitOptions(V& v, LogFileOptions& o) {
+  v.Field("path", o.path);
+  v.Field("interface", o.interface);
+}
+
+template <typename V>
 void VisitOptions(V& v, LiveGnssOptions& o) {
   v.Enum("driver", o.driver, kGnssDriverNames);
   v.Field("origin", o.origin);
   v.Field("min_speed_for_course_mps", o.min_speed_for_course_mps);
   v.Section("gpsd", o.gpsd);
   v.Section("nmea", o.nmea);
+  v.Section("nmea_log", o.nmea_log);
+}
+
+template <typename V>
+void VisitOptions(V& v, SocketCanOptions& o) {
+  v.Field("interface", o.interface);
+}
+
+template <typename V>
+void VisitOptions(V& v, CanSignalMapping& o) {
+  v.Field("message", o.message);
+  v.Field("signal", o.signal);
+  v.Field("scale", o.scale);
+}
+
+template <typename V>
+void VisitOptions(V& v, CanOdometryOptions& o) {
+  v.Field("dbc_path", o.dbc_path);
+  v.Section("vehicle_speed", o.vehicle_speed);
+  v.Section("wheel_speed_fl", o.wheel_speed_fl);
+  v.Section("wheel_speed_fr", o.wheel_speed_fr);
+  v.Section("wheel_speed_rl", o.wheel_speed_rl);
+  v.Section("wheel_speed_rr", o.wheel_speed_rr);
+  v.Section("yaw_rate", o.yaw_rate);
+  v.Field("yaw_rate_clockwise_positive", o.yaw_rate_clockwise_positive);
+  v.Section("ins_latitude", o.ins_latitude);
+  v.Section("ins_longitude", o.ins_longitude);
+  v.Section("ins_altitude", o.ins_altitude);
+  v.Section("ins_roll", o.ins_roll);
+  v.Section("ins_pitch", o.ins_pitch);
+  v.Section("ins_yaw", o.ins_yaw);
+  v.Field("ins_max_field_age_ns", o.ins_max_field_age_ns);
+}
+
+template <typename V>
+void VisitOptions(V& v, LiveCanOptions& o) {
+  v.Enum("driver", o.driver, kCanDriverNames);
+  v.Section("socketcan", o.socketcan);
+  v.Section("candump_log", o.candump_log);
+  v.Section("odometry", o.odometry);
+  v.Field("lenient_dbc", o.lenient_dbc);
+}
+
+// Every FusionOptions field except `origin`, which is sources.gnss.origin.
+template <typename V>
+void VisitOptions(V& v, FusionOptions& o) {
+  v.Field("output_rate_hz", o.output_rate_hz);
+  v.Field("reorder_window_ns", o.reorder_window_ns);
+  v.Field("max_dead_reckoning_ns", o.max_dead_reckoning_ns);
+  v.Field("max_odometry_age_ns", o.max_odometry_age_ns);
+  v.Enum("min_quality", o.min_quality, kFixQualityNames);
+  v.Field("antenna_in_vehicle", o.antenna_in_vehicle);
+  v.Field("speed_noise_mps", o.speed_noise_mps);
+  v.Field("yaw_rate_noise_radps", o.yaw_rate_noise_radps);
+  v.Field("odometry_rate_hz", o.odometry_rate_hz);
+  v.Field("position_walk_m_per_sqrt_s", o.position_walk_m_per_sqrt_s);
+  v.Field("gyro_bias_walk_radps_per_sqrt_s", o.gyro_bias_walk_radps_per_sqrt_s);
+  v.Field("speed_scale_walk_per_sqrt_s", o.speed_scale_walk_per_sqrt_s);
+  v.Field("initial_gyro_bias_sigma_radps", o.initial_gyro_bias_sigma_radps);
+  v.Field("initial_speed_scale_sigma", o.initial_speed_scale_sigma);
+  v.Field("course_noise_rad", o.course_noise_rad);
+  v.Field("min_speed_for_course_mps", o.min_speed_for_course_mps);
+  v.Field("heading_noise_rad", o.heading_noise_rad);
+  v.Field("ins_position_sigma_m", o.ins_position_sigma_m);
+  v.Field("vertical_sigma_factor", o.vertical_sigma_factor);
+  v.Field("grade_walk_per_sqrt_m", o.grade_walk_per_sqrt_m);
+  v.Field("max_speed_mps", o.max_speed_mps);
+  v.Field("max_yaw_rate_radps", o.max_yaw_rate_radps);
+  v.Field("gate_chi2", o.gate_chi2);
+  v.Field("gate_min_m", o.gate_min_m);
+  v.Field("max_consecutive_rejections", o.max_consecutive_rejections);
+}
+
+template <typename V>
+void VisitOptions(V& v, LogReplayOptions& o) {
+  v.Field("pace", o.pace);
+  v.Field("log_start_ns", o.log_start_ns);
+  v.Field("anchor_realtime_ns", o.anchor_realtime_ns);
 }
 
 template <typename V>
@@ -138,6 +232,9 @@ void VisitOptions(V& v, SourceOptions& o) {
   v.Section("replay", o.replay);
   v.Section("camera", o.camera);
   v.Section("gnss", o.gnss);
+  v.Section("can", o.can);
+  v.Section("fusion", o.fusion);
+  v.Section("log_replay", o.log_replay);
   v.Section("vehicle_from_camera", o.vehicle_from_camera);
   v.Field("frame_queue", o.frame_queue);
   v.Field("max_frame_lag", o.max_frame_lag);
@@ -184,6 +281,7 @@ template <typename V>
 void VisitOptions(V& v, KltOptions& o) {
   v.Field("window_px", o.window_px);
   v.Field("max_level", o.max_level);
+  v.Field("predicted_max_level", o.predicted_max_level);
   v.Field("max_iterations", o.max_iterations);
   v.Field("epsilon_px", o.epsilon_px);
   v.Field("min_eigen_threshold", o.min_eigen_threshold);
@@ -214,6 +312,7 @@ void VisitOptions(V& v, EstimationOptions& o) {
   v.Field("min_triangulation_angle_deg", o.min_triangulation_angle_deg);
   v.Field("min_baseline_m", o.min_baseline_m);
   v.Field("pixel_sigma_px", o.pixel_sigma_px);
+  v.Field("along_edge_sigma_factor", o.along_edge_sigma_factor);
   v.Field("max_position_sigma_m", o.max_position_sigma_m);
 }
 
@@ -242,6 +341,7 @@ void VisitOptions(V& v, CarverOptions& o) {
   v.Field("steiner_step_m", o.steiner_step_m);
   v.Field("steiner_radius_m", o.steiner_radius_m);
   v.Field("max_ray_length_m", o.max_ray_length_m);
+  v.Field("max_rays_per_point", o.max_rays_per_point);
   v.Field("shrink_rings", o.shrink_rings);
   v.Field("max_shrink_rings", o.max_shrink_rings);
   v.Field("retirement_enabled", o.retirement_enabled);

@@ -174,34 +174,9 @@ void DaemonImpl::Setup() {
 }
 
 void DaemonImpl::OpenLiveSources() {
-  const LiveCameraOptions& camera = options_.sources.camera;
-  if (camera.driver == CameraDriver::kV4l2) {
-    camera_ = std::make_unique<V4l2Camera>(camera.v4l2);
-  } else if (camera.driver == CameraDriver::kAravis) {
-    camera_ = std::make_unique<AravisCamera>(camera.aravis);
-  } else {
-    throw InputError("sources",
-                     "no camera source: give --replay PATH, sources.replay.path or "
-                     "sources.camera.driver (v4l2 or aravis)");
-  }
-  const LiveGnssOptions& gnss = options_.sources.gnss;
-  GnssPoseOptions pose_options;
-  pose_options.origin =
-      GeoOrigin{gnss.origin.size() == 3 ? gnss.origin[0] : 0.0,
-                gnss.origin.size() == 3 ? gnss.origin[1] : 0.0,
-                gnss.origin.size() == 3 ? gnss.origin[2] : 0.0, gnss.origin.size() == 3};
-  pose_options.min_speed_for_course_mps = gnss.min_speed_for_course_mps;
-  std::unique_ptr<GnssFixStream> stream;
-  if (gnss.driver == GnssDriver::kGpsd) {
-    stream = std::make_unique<GpsdStream>(gnss.gpsd);
-  } else if (gnss.driver == GnssDriver::kNmea) {
-    stream = std::make_unique<NmeaSerialStream>(gnss.nmea);
-  } else {
-    throw InputError("sources", "no pose source: set sources.gnss.driver (gpsd or nmea)");
-  }
-  pose_sources_.push_back(std::make_unique<GnssPoseSource>(std::move(stream), pose_options));
-  EC_LOG(kInfo, "sources") << "live camera " << camera_->Name() << ", poses "
-                           << pose_sources_.back()->Name();
+  live_ = std::make_unique<LiveSources>(edgecarve::OpenLiveSources(options_.sources));
+  camera_ = std::move(live_->camera);
+  pose_sources_.push_back(std::move(live_->poses));
 }
 
 int DaemonImpl::Run() {
@@ -213,6 +188,9 @@ int DaemonImpl::Run() {
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGHUP);
   sigaddset(&signals, SIGPIPE);
+  // A file size limit (RLIMIT_FSIZE, systemd's LimitFSIZE=) must make a
+  // snapshot write fail with EFBIG, not kill the daemon with SIGXFSZ.
+  sigaddset(&signals, SIGXFSZ);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   signal_fd_ = signalfd(-1, &signals, SFD_CLOEXEC | SFD_NONBLOCK);
   tty_ = isatty(STDERR_FILENO) == 1;
@@ -256,7 +234,12 @@ void DaemonImpl::MainLoop() {
       }
     }
     const TimestampNs now = MonotonicNowNs();
-    notifier_.Tick(core_->Counters().heartbeat.load(), now);
+    // The core thread ends with the replay; a finished core cannot stall and
+    // the daemon keeps serving the map, so the pings must go on (the clock
+    // stands in for the heartbeat that no longer moves).
+    const bool core_done = core_->Counters().finished.load();
+    notifier_.Tick(core_done ? static_cast<std::uint64_t>(now) : core_->Counters().heartbeat.load(),
+                   now);
     if (now - last_status_ns_ > kNanosPerSecond) {
       notifier_.Status(StatusLine());
       last_status_ns_ = now;

@@ -11,6 +11,7 @@
 #include "daemon/core_loop.h"
 #include "daemon/daemon.h"
 #include "daemon/frame_queue.h"
+#include "daemon/live_sources.h"
 #include "daemon/map_builder.h"
 #include "daemon/pipeline.h"
 #include "daemon/notifier.h"
@@ -55,6 +56,7 @@ class DaemonImpl final : public MapQuery {
   std::atomic<const char*> state_{"starting"};
 
   std::shared_ptr<ReplayDataset> dataset_;
+  std::unique_ptr<LiveSources> live_;  // live runs: views of the sources for the status
   std::unique_ptr<CameraSource> camera_;
   std::vector<std::unique_ptr<PoseSource>> pose_sources_;
   std::unique_ptr<FrameQueue> frame_queue_;

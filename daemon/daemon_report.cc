@@ -47,6 +47,10 @@ nlohmann::json DaemonImpl::Status() const {
     status["origin"] = {view->origin.latitude_deg, view->origin.longitude_deg,
                         view->origin.altitude_m};
   }
+  if (live_) {
+    status["inputs"] = LiveSourceDetails(*live_);
+    status["frames_rejected"] = c.frames_rejected.load();
+  }
   const SnapshotStats snapshots = snapshots_->Stats();
   if (snapshots.last) {
     status["snapshot"] = {{"sequence", snapshots.last->sequence},
@@ -73,7 +77,7 @@ nlohmann::json DaemonImpl::Stats() const {
   }
   const SnapshotStats snapshots = snapshots_->Stats();
   const std::shared_ptr<const MapView> view = core_->View();
-  return {
+  nlohmann::json stats = {
       {"class", "STATS"},
       {"frames",
        {{"camera_delivered", cam.delivered.load()},
@@ -117,6 +121,8 @@ nlohmann::json DaemonImpl::Stats() const {
       {"poses_rejected", c.poses_rejected.load()},
       {"snapshots", {{"written", snapshots.written}, {"failures", snapshots.failures}}},
       {"watchdog", {{"pings", notifier_.Pings()}, {"withheld", notifier_.Withheld()}}}};
+  if (live_) stats["inputs"] = LiveSourceDetails(*live_);
+  return stats;
 }
 
 std::string DaemonImpl::StatusLine() const {

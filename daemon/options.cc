@@ -92,22 +92,60 @@ std::string LiveCameraOptions::Check() const {
   return Prefixed("aravis.", aravis.Check());
 }
 
+std::string LogFileOptions::Check() const {
+  if (path.empty()) return "path must name the log file";
+  return {};
+}
+
 std::string LiveGnssOptions::Check() const {
   if (!(Finite(min_speed_for_course_mps) && min_speed_for_course_mps >= 0.0)) {
     return "min_speed_for_course_mps must be >= 0";
   }
+  if (!origin.empty()) {
+    if (origin.size() != 3) return "origin must be [lat_deg, lon_deg, alt_m]";
+    const GeoOrigin geo{origin[0], origin[1], origin[2], true};
+    if (auto r = geo.Check(); !r.empty()) return "origin: " + r;
+  }
   if (driver == GnssDriver::kNone) return {};
   if (origin.size() != 3) return "origin must be [lat_deg, lon_deg, alt_m]";
-  const GeoOrigin geo{origin[0], origin[1], origin[2], true};
-  if (auto r = geo.Check(); !r.empty()) return "origin: " + r;
   if (driver == GnssDriver::kGpsd) return Prefixed("gpsd.", gpsd.Check());
+  if (driver == GnssDriver::kNmeaLog) return Prefixed("nmea_log.", nmea_log.Check());
   return Prefixed("nmea.", nmea.Check());
+}
+
+std::string SocketCanOptions::Check() const {
+  if (interface.empty() || interface.size() > 15) return "interface must be 1..15 characters";
+  return {};
+}
+
+std::string LiveCanOptions::Check() const {
+  if (driver == CanDriver::kNone) return {};
+  if (driver == CanDriver::kSocketcan) {
+    if (auto r = socketcan.Check(); !r.empty()) return "socketcan." + r;
+  } else if (auto r = candump_log.Check(); !r.empty()) {
+    return "candump_log." + r;
+  }
+  std::string reason = odometry.Check();
+  if (reason.rfind("can: ", 0) == 0) reason.erase(0, 5);  // the driver's own prefix
+  return Prefixed("odometry.", reason);
+}
+
+std::string LogReplayOptions::Check() const {
+  if (log_start_ns < 0) return "log_start_ns must be >= 0";
+  if (anchor_realtime_ns < 0) return "anchor_realtime_ns must be >= 0";
+  return {};
 }
 
 std::string SourceOptions::Check() const {
   if (auto r = replay.Check(); !r.empty()) return "replay." + r;
   if (auto r = camera.Check(); !r.empty()) return "camera." + r;
   if (auto r = gnss.Check(); !r.empty()) return "gnss." + r;
+  if (auto r = can.Check(); !r.empty()) return "can." + r;
+  if (can.driver != CanDriver::kNone && gnss.origin.size() != 3) {
+    return "gnss.origin must be [lat_deg, lon_deg, alt_m] for CAN poses too";
+  }
+  if (auto r = fusion.Check(); !r.empty()) return "fusion." + r;
+  if (auto r = log_replay.Check(); !r.empty()) return "log_replay." + r;
   if (auto r = vehicle_from_camera.Check(); !r.empty()) return "vehicle_from_camera." + r;
   if (frame_queue < 1 || frame_queue > 256) return "frame_queue must be in [1, 256]";
   if (max_frame_lag < 1 || max_frame_lag > frame_queue) {

@@ -11,6 +11,8 @@
 #include "core/carving/carver_options.h"
 #include "core/frontend/frontend_options.h"
 #include "drivers/aravis/aravis_camera.h"
+#include "drivers/can/can_odometry.h"
+#include "drivers/fusion/fusion_filter.h"
 #include "drivers/gnss/gnss_pose_source.h"
 #include "drivers/gnss/gnss_stream.h"
 #include "drivers/replay/replay_dataset.h"
@@ -91,17 +93,66 @@ struct LiveCameraOptions {
   std::string Check() const;
 };
 
-// The live pose source: GNSS fixes from gpsd or an NMEA serial device.
-enum class GnssDriver { kNone, kGpsd, kNmea };
+// The live GNSS input: fixes from gpsd, an NMEA serial device, or an NMEA
+// log file replayed on the daemon clock (see LogReplayOptions).
+enum class GnssDriver { kNone, kGpsd, kNmea, kNmeaLog };
+
+// A recorded log used as a live input (tests, bench rigs).
+struct LogFileOptions {
+  std::string path;
+  // candump logs: only frames logged on this interface ("" = all of them).
+  std::string interface;
+
+  std::string Check() const;
+};
 
 struct LiveGnssOptions {
   GnssDriver driver = GnssDriver::kNone;
   // World anchor [lat_deg, lon_deg, alt_m]; required so that maps of every
-  // run share one frame and every snapshot carries its origin.
+  // run share one frame and every snapshot carries its origin. Also the
+  // anchor of the fused GNSS + CAN poses.
   std::vector<double> origin;
   double min_speed_for_course_mps = 1.0;  // course over ground is noise when slower, m/s
   GpsdOptions gpsd;                       // drivers/gnss/gnss_stream.h
   NmeaSerialOptions nmea;
+  LogFileOptions nmea_log;  // driver nmea_log: sentences of a file (interface unused)
+
+  std::string Check() const;
+};
+
+// CAN odometry: a SocketCAN interface or a candump log, decoded with a DBC.
+// When set, the poses come from FusedPoseSource (GNSS + CAN through the
+// EKF in drivers/fusion) instead of GNSS alone.
+enum class CanDriver { kNone, kSocketcan, kCandumpLog };
+
+struct SocketCanOptions {
+  std::string interface = "can0";
+
+  std::string Check() const;
+};
+
+struct LiveCanOptions {
+  CanDriver driver = CanDriver::kNone;
+  SocketCanOptions socketcan;
+  LogFileOptions candump_log;   // `candump -l` format
+  CanOdometryOptions odometry;  // dbc_path and the signal mapping (drivers/can/can_odometry.h)
+  // Malformed DBC lines are skipped, logged with file:line and counted
+  // instead of refusing the file (a mapped signal on such a line still fails).
+  bool lenient_dbc = true;
+
+  std::string Check() const;
+};
+
+// Log inputs (nmea_log, candump_log) on the daemon clock: every record time
+// t becomes t + (anchor_realtime_ns - log_start_ns), shared by all log
+// inputs so that they stay aligned with each other; paced, a record is
+// released when CLOCK_REALTIME reaches its shifted time (drivers/fusion/log_replay.h).
+struct LogReplayOptions {
+  bool pace = true;  // false: as fast as read (shifted only)
+  // Log time mapped to the anchor; 0 = the earliest first record of the log inputs, ns.
+  std::int64_t log_start_ns = 0;
+  // CLOCK_REALTIME instant of log_start_ns; 0 = when the daemon opens its sources, ns.
+  std::int64_t anchor_realtime_ns = 0;
 
   std::string Check() const;
 };
@@ -110,6 +161,9 @@ struct SourceOptions {
   ReplayOptions replay;
   LiveCameraOptions camera;
   LiveGnssOptions gnss;
+  LiveCanOptions can;
+  FusionOptions fusion;  // drivers/fusion/fusion_filter.h; origin comes from gnss.origin
+  LogReplayOptions log_replay;
   ExtrinsicOptions vehicle_from_camera;
   int frame_queue = 4;          // ready frames the camera thread may queue (slots = this + 2)
   int max_frame_lag = 2;        // the core keeps at most this many queued frames; older ones drop

@@ -1,28 +1,10 @@
 #include "daemon/source_threads.h"
 
-#include <algorithm>
 #include <chrono>
 
 #include "core/common/log.h"
 
 namespace edgecarve {
-namespace {
-
-constexpr DurationNs kFirstBackoffNs = 100 * kNanosPerMilli;
-constexpr DurationNs kMaxBackoffNs = 5 * kNanosPerSecond;
-
-// Sleeps up to `ns`, waking early when `stop` turns true. False when stopped.
-bool SleepUnlessStopped(DurationNs ns, const std::atomic<bool>& stop) {
-  const TimestampNs end = MonotonicNowNs() + ns;
-  while (!stop.load()) {
-    const DurationNs left = end - MonotonicNowNs();
-    if (left <= 0) return true;
-    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<DurationNs>(left, 10'000'000)));
-  }
-  return false;
-}
-
-}  // namespace
 
 const char* ToString(SourceState state) {
   switch (state) {
@@ -40,115 +22,99 @@ const char* ToString(SourceState state) {
   return "unknown";
 }
 
-CameraThread::CameraThread(CameraSource* source, FrameQueue* queue, DurationNs read_timeout_ns)
-    : source_(source), queue_(queue), timeout_ns_(read_timeout_ns), name_(source->Name()) {}
+SourceThread::SourceThread(std::string name, const char* log_tag, DurationNs read_timeout_ns)
+    : timeout_ns_(read_timeout_ns), name_(std::move(name)), log_tag_(log_tag) {}
 
-CameraThread::~CameraThread() {
+SourceThread::~SourceThread() = default;
+
+void SourceThread::StopAndJoin() {
   RequestStop();
   Join();
 }
 
-void CameraThread::Start() {
+void SourceThread::Start() {
   thread_ = std::thread([this] { Run(); });
 }
 
-void CameraThread::Join() {
+void SourceThread::Join() {
   if (thread_.joinable()) thread_.join();
 }
 
-bool CameraThread::Reconnect() {
-  state_ = SourceState::kReconnecting;
-  DurationNs backoff = kFirstBackoffNs;
-  source_->Stop();
-  while (SleepUnlessStopped(backoff, stop_)) {
-    std::string error = source_->Open();
-    if (error.empty()) error = source_->Configure();
-    if (error.empty()) error = source_->Start();
-    if (error.empty()) {
-      EC_LOG(kInfo, "camera") << name_ << ": reconnected";
-      state_ = SourceState::kRunning;
-      return true;
-    }
-    EC_LOG(kWarning, "camera") << name_ << ": reconnect failed: " << error;
-    backoff = std::min(backoff * 2, kMaxBackoffNs);
-  }
-  return false;
-}
-
-void CameraThread::Run() {
+void SourceThread::Run() {
   state_ = SourceState::kRunning;
   while (!stop_.load()) {
-    Frame* frame = queue_->Acquire(timeout_ns_);
-    if (frame == nullptr) continue;  // lossless mode: the core is behind
-    const ReadStatus status = source_->Read(frame, timeout_ns_);
+    const ReadStatus status = Step();
     if (status == ReadStatus::kOk) {
-      while (!queue_->Publish(timeout_ns_)) {
-        // Drop mode returns at once (counted); lossless waits for the core.
-        if (!queue_->Lossless() || stop_.load()) break;
+      if (state_.load() == SourceState::kReconnecting) {
+        EC_LOG(kInfo, log_tag_) << name_ << ": delivering again";
+        state_ = SourceState::kRunning;
       }
     } else if (status == ReadStatus::kEndOfStream) {
       state_ = SourceState::kEnded;
-      EC_LOG(kInfo, "camera") << name_ << ": end of stream";
+      EC_LOG(kInfo, log_tag_) << name_ << ": end of stream";
       break;
     } else if (status == ReadStatus::kLost) {
-      EC_LOG(kWarning, "camera") << name_ << ": device lost, reconnecting";
-      if (!Reconnect()) break;
+      if (state_.load() != SourceState::kReconnecting) {
+        EC_LOG(kWarning, log_tag_) << name_ << ": device lost; the driver re-opens it";
+        state_ = SourceState::kReconnecting;
+      }
+      // A source that reports the loss again at once must not spin.
+      std::this_thread::sleep_for(std::chrono::nanoseconds(timeout_ns_));
     }
   }
+  Finish();
+  if (state_ != SourceState::kEnded) state_ = SourceState::kStopped;
+}
+
+CameraThread::CameraThread(CameraSource* source, FrameQueue* queue, DurationNs read_timeout_ns)
+    : SourceThread(source->Name(), "camera", read_timeout_ns), source_(source), queue_(queue) {}
+
+ReadStatus CameraThread::Step() {
+  Frame* frame = queue_->Acquire(timeout_ns_);
+  if (frame == nullptr) return ReadStatus::kTimeout;  // lossless mode: the core is behind
+  const ReadStatus status = source_->Read(frame, timeout_ns_);
+  if (status == ReadStatus::kOk) {
+    std::uint64_t sequence = frame->sequence + sequence_offset_;
+    if (have_sequence_ && sequence <= last_sequence_) {
+      sequence_offset_ = last_sequence_ + 1 - frame->sequence;
+      sequence = last_sequence_ + 1;
+      EC_LOG(kInfo, "camera") << Name() << ": frame numbering restarted; continuing at "
+                              << sequence;
+    }
+    frame->sequence = sequence;
+    last_sequence_ = sequence;
+    have_sequence_ = true;
+    while (!queue_->Publish(timeout_ns_)) {
+      // Drop mode returns at once (counted); lossless waits for the core.
+      if (!queue_->Lossless() || Stopping()) break;
+    }
+  }
+  return status;
+}
+
+void CameraThread::Finish() {
   queue_->CloseProducer();
   source_->Stop();
-  if (state_ != SourceState::kEnded) state_ = SourceState::kStopped;
 }
 
 PoseThread::PoseThread(PoseSource* source, PoseQueue* queue, DurationNs read_timeout_ns)
-    : source_(source), queue_(queue), timeout_ns_(read_timeout_ns), name_(source->Name()) {}
+    : SourceThread(source->Name(), "poses", read_timeout_ns), source_(source), queue_(queue) {}
 
-PoseThread::~PoseThread() {
-  RequestStop();
-  Join();
-}
-
-void PoseThread::Start() {
-  thread_ = std::thread([this] { Run(); });
-}
-
-void PoseThread::Join() {
-  if (thread_.joinable()) thread_.join();
-}
-
-void PoseThread::Run() {
-  state_ = SourceState::kRunning;
-  DurationNs backoff = kFirstBackoffNs;
-  while (!stop_.load()) {
-    PoseSample sample;
-    const ReadStatus status = source_->Read(&sample, timeout_ns_);
-    if (status == ReadStatus::kOk) {
-      backoff = kFirstBackoffNs;
-      while (!queue_->Push(sample, timeout_ns_)) {
-        // Drop mode returns at once with the overflow counted; lossless waits.
-        if (!queue_->Lossless() || stop_.load()) break;
-      }
-    } else if (status == ReadStatus::kEndOfStream) {
-      state_ = SourceState::kEnded;
-      EC_LOG(kInfo, "poses") << name_ << ": end of stream";
-      break;
-    } else if (status == ReadStatus::kLost) {
-      state_ = SourceState::kReconnecting;
-      EC_LOG(kWarning, "poses") << name_ << ": source lost, restarting";
-      source_->Stop();
-      if (!SleepUnlessStopped(backoff, stop_)) break;
-      backoff = std::min(backoff * 2, kMaxBackoffNs);
-      const std::string error = source_->Start();
-      if (error.empty()) {
-        state_ = SourceState::kRunning;
-      } else {
-        EC_LOG(kWarning, "poses") << name_ << ": restart failed: " << error;
-      }
+ReadStatus PoseThread::Step() {
+  PoseSample sample;
+  const ReadStatus status = source_->Read(&sample, timeout_ns_);
+  if (status == ReadStatus::kOk) {
+    while (!queue_->Push(sample, timeout_ns_)) {
+      // Drop mode returns at once with the overflow counted; lossless waits.
+      if (!queue_->Lossless() || Stopping()) break;
     }
   }
+  return status;
+}
+
+void PoseThread::Finish() {
   queue_->CloseProducer();
   source_->Stop();
-  if (state_ != SourceState::kEnded) state_ = SourceState::kStopped;
 }
 
 }  // namespace edgecarve

@@ -189,11 +189,13 @@ const DbcSignal* DbcMessage::FindSignal(std::string_view signal_name) const {
   return nullptr;
 }
 
-DbcDatabase DbcDatabase::Parse(std::string_view text, const std::string& path) {
+DbcDatabase DbcDatabase::Parse(std::string_view text, const std::string& path,
+                               std::vector<std::string>* errors) {
   DbcDatabase db;
   db.path_ = path;
   int line_no = 0;
   DbcMessage* current = nullptr;
+  bool skipping_message = false;  // lenient mode: after a malformed BO_ line
   while (!text.empty()) {
     const std::size_t nl = text.find('\n');
     std::string_view line = text.substr(0, nl);
@@ -204,35 +206,49 @@ DbcDatabase DbcDatabase::Parse(std::string_view text, const std::string& path) {
     if (first == std::string_view::npos) continue;
     const std::string_view body = line.substr(first);
     LineScanner sc(body, FileLine(path, line_no));
-    if (body.starts_with("BO_ ")) {
-      DbcMessage m = ParseMessage(sc, line_no);
-      for (const auto& other : db.messages_) {
-        if (other.id == m.id && other.extended == m.extended) {
-          sc.Fail("duplicate message id " + std::to_string(m.id) + " (first at line " +
-                  std::to_string(other.line) + ")");
+    const bool is_message = body.starts_with("BO_ ");
+    try {
+      if (is_message) {
+        current = nullptr;  // a bad BO_ line takes its signals with it
+        DbcMessage m = ParseMessage(sc, line_no);
+        for (const auto& other : db.messages_) {
+          if (other.id == m.id && other.extended == m.extended) {
+            sc.Fail("duplicate message id " + std::to_string(m.id) + " (first at line " +
+                    std::to_string(other.line) + ")");
+          }
         }
+        db.messages_.push_back(std::move(m));
+        current = &db.messages_.back();
+      } else if (body.starts_with("SG_ ")) {
+        if (current == nullptr) {
+          // In lenient mode the signals of a skipped message are skipped silently.
+          if (errors != nullptr && skipping_message) continue;
+          sc.Fail("SG_ before any BO_");
+        }
+        DbcSignal s = ParseSignal(sc, line_no, *current);
+        if (current->FindSignal(s.name)) sc.Fail("duplicate signal " + s.name);
+        current->signals.push_back(std::move(s));
+      } else if (!body.starts_with("SG_MUL_VAL_")) {
+        // Any other section ends the signal list of the current message.
+        current = nullptr;
+        skipping_message = false;
       }
-      db.messages_.push_back(std::move(m));
-      current = &db.messages_.back();
-    } else if (body.starts_with("SG_ ")) {
-      if (current == nullptr) sc.Fail("SG_ before any BO_");
-      DbcSignal s = ParseSignal(sc, line_no, *current);
-      if (current->FindSignal(s.name)) sc.Fail("duplicate signal " + s.name);
-      current->signals.push_back(std::move(s));
-    } else if (!body.starts_with("SG_MUL_VAL_")) {
-      // Any other section ends the signal list of the current message.
-      current = nullptr;
+      if (is_message) skipping_message = false;
+    } catch (const InputError& e) {
+      if (errors == nullptr) throw;
+      errors->push_back(e.what());
+      if (is_message) skipping_message = true;
     }
   }
   return db;
 }
 
-DbcDatabase DbcDatabase::Load(const std::filesystem::path& path) {
+DbcDatabase DbcDatabase::Load(const std::filesystem::path& path, std::vector<std::string>* errors) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "cannot open DBC file: " + ErrnoText(errno));
   std::ostringstream ss;
   ss << in.rdbuf();
-  return Parse(ss.str(), path.string());
+  return Parse(ss.str(), path.string(), errors);
 }
 
 const DbcMessage* DbcDatabase::Find(std::uint32_t id, bool extended) const {

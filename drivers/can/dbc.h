@@ -50,8 +50,15 @@ class DbcDatabase {
  public:
   // Throw InputError("path:line", reason) on the first malformed BO_/SG_
   // line, a signal outside its message's bytes, or a duplicate id.
-  static DbcDatabase Parse(std::string_view text, const std::string& path);
-  static DbcDatabase Load(const std::filesystem::path& path);
+  // Lenient mode (`errors` not null): such a line is skipped instead (a bad
+  // BO_ line with its signals) and its "path:line: reason" appended, so one
+  // construct the subset parser does not understand does not take the whole
+  // bus down; the mapping then fails only if it names a skipped signal.
+  // Load still throws when the file cannot be read.
+  static DbcDatabase Parse(std::string_view text, const std::string& path,
+                           std::vector<std::string>* errors = nullptr);
+  static DbcDatabase Load(const std::filesystem::path& path,
+                          std::vector<std::string>* errors = nullptr);
 
   const std::string& Path() const { return path_; }
   const std::vector<DbcMessage>& Messages() const { return messages_; }

@@ -24,7 +24,14 @@ FusedPoseSource::FusedPoseSource(std::unique_ptr<GnssFixStream> gnss,
   if (!gnss_ && !can_) throw InputError("fusion", "needs a GNSS stream, a CAN input or both");
   if (const std::string e = options.Check(can_ != nullptr); !e.empty())
     throw InputError("fusion", e);
-  if (can_) decoder_.emplace(DbcDatabase::Load(options.can.dbc_path), options.can);
+  if (can_) {
+    decoder_.emplace(
+        DbcDatabase::Load(options.can.dbc_path, options.lenient_dbc ? &dbc_errors_ : nullptr),
+        options.can);
+    for (const std::string& e : dbc_errors_) {
+      EC_LOG(kError, "can") << "DBC line skipped: " << e;
+    }
+  }
   gnss_in_.present = gnss_ != nullptr;
   can_in_.present = can_ != nullptr;
   gnss_in_.backoff = can_in_.backoff = Backoff(options.backoff);
@@ -146,7 +153,36 @@ bool FusedPoseSource::Fill(Input& in, bool is_gnss) {
   }
 }
 
+void FusedPoseSource::PublishStats() {
+  constexpr auto kRelaxed = std::memory_order_relaxed;
+  stats_.gnss_bad_input.store(gnss_ ? gnss_in_.last_bad : 0, kRelaxed);
+  stats_.can_bad_input.store(can_ ? can_in_.last_bad : 0, kRelaxed);
+  if (decoder_) {
+    const CanDecoderCounters& d = decoder_->Counters();
+    stats_.can_frames.store(d.frames, kRelaxed);
+    stats_.can_unknown_ids.store(d.unknown_ids, kRelaxed);
+    stats_.can_short_frames.store(d.short_frames, kRelaxed);
+    stats_.can_bad_values.store(d.bad_values, kRelaxed);
+    stats_.can_odometry.store(d.odometry, kRelaxed);
+  }
+  const FusionCounters& f = filter_.Counters();
+  stats_.fixes_used.store(f.fixes_used, kRelaxed);
+  stats_.odometry_used.store(f.odometry_used, kRelaxed);
+  stats_.ins_used.store(f.ins_used, kRelaxed);
+  stats_.rejected.store(f.rejected_nan + f.rejected_implausible + f.rejected_backwards +
+                            f.rejected_jumps + f.rejected_quality,
+                        kRelaxed);
+  stats_.reanchors.store(f.reanchors, kRelaxed);
+  stats_.outputs.store(f.outputs, kRelaxed);
+}
+
 ReadStatus FusedPoseSource::Read(PoseSample* sample, DurationNs timeout_ns) {
+  const ReadStatus st = ReadInputs(sample, timeout_ns);
+  PublishStats();
+  return st;
+}
+
+ReadStatus FusedPoseSource::ReadInputs(PoseSample* sample, DurationNs timeout_ns) {
   if (!started_) return ReadStatus::kLost;
   const TimestampNs deadline = MonotonicNowNs() + timeout_ns;
   for (;;) {

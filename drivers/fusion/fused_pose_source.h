@@ -12,10 +12,12 @@
 // reconnect, each failure as a device error.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "drivers/can/can_input.h"
 #include "drivers/can/can_odometry.h"
@@ -30,8 +32,29 @@ struct FusedPoseOptions {
   FusionOptions fusion;
   CanOdometryOptions can;  // used when a CAN input is given
   BackoffOptions backoff;
+  // Skip (and report) malformed DBC lines instead of refusing the file;
+  // the mapping still fails if it names a skipped signal.
+  bool lenient_dbc = false;
 
   std::string Check(bool has_can) const;
+};
+
+// Copies of the inputs' counters, refreshed by the owning thread at every
+// Read() so that status readers on other threads see them without locks.
+struct FusedPoseStats {
+  std::atomic<std::uint64_t> gnss_bad_input{0};  // corrupt sentences, bad checksums
+  std::atomic<std::uint64_t> can_bad_input{0};   // malformed log lines / socket records
+  std::atomic<std::uint64_t> can_frames{0};
+  std::atomic<std::uint64_t> can_unknown_ids{0};
+  std::atomic<std::uint64_t> can_short_frames{0};
+  std::atomic<std::uint64_t> can_bad_values{0};
+  std::atomic<std::uint64_t> can_odometry{0};
+  std::atomic<std::uint64_t> fixes_used{0};
+  std::atomic<std::uint64_t> odometry_used{0};
+  std::atomic<std::uint64_t> ins_used{0};
+  std::atomic<std::uint64_t> rejected{0};  // NaN, implausible, backwards, jumps, quality
+  std::atomic<std::uint64_t> reanchors{0};
+  std::atomic<std::uint64_t> outputs{0};
 };
 
 class FusedPoseSource final : public PoseSource {
@@ -50,6 +73,13 @@ class FusedPoseSource final : public PoseSource {
   const FusionCounters& FusionStats() const { return filter_.Counters(); }
   const FusionFilter& Filter() const { return filter_; }
   const CanDecoderCounters* CanStats() const { return decoder_ ? &decoder_->Counters() : nullptr; }
+  // Any thread.
+  const FusedPoseStats& Stats() const { return stats_; }
+  // Malformed DBC lines skipped in lenient mode ("file:line: reason"); set
+  // at construction, immutable afterwards.
+  const std::vector<std::string>& DbcErrors() const { return dbc_errors_; }
+  bool HasGnss() const { return gnss_ != nullptr; }
+  bool HasCan() const { return can_ != nullptr; }
 
  private:
   using Item = std::variant<GnssFix, OdometryMeasurement, InsMeasurement>;
@@ -66,6 +96,8 @@ class FusedPoseSource final : public PoseSource {
   void Reconnect(Input& in, bool is_gnss, TimestampNs now);
   static TimestampNs TimeOf(const Item& item);
   void Feed(const Item& item);
+  void PublishStats();
+  ReadStatus ReadInputs(PoseSample* sample, DurationNs timeout_ns);
 
   std::unique_ptr<GnssFixStream> gnss_;
   std::unique_ptr<CanFrameInput> can_;
@@ -74,6 +106,8 @@ class FusedPoseSource final : public PoseSource {
   FusionFilter filter_;
   Input gnss_in_, can_in_;
   bool started_ = false;
+  std::vector<std::string> dbc_errors_;
+  FusedPoseStats stats_;
 };
 
 }  // namespace edgecarve

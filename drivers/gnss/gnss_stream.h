@@ -4,6 +4,7 @@
 // Threading: a stream is owned by one thread (the pose source's).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -31,6 +32,49 @@ class GnssFixStream {
   virtual std::uint64_t BadInput() const = 0;
 };
 
+// What the line-based streams (NMEA serial, gpsd) share: the descriptor,
+// line framing and the read loop that turns lines into fixes within a
+// timeout, with one policy for failures and end of input.
+class LineFixStream : public GnssFixStream {
+ public:
+  ~LineFixStream() override;
+  void Close() override;
+  int PollFd() const override { return fd_; }
+
+ protected:
+  explicit LineFixStream(std::size_t max_line_bytes) : reader_{-1, max_line_bytes} {}
+  // Takes ownership of an open descriptor.
+  void Adopt(int fd);
+  // Reads lines until `on_line` fills *fix (returns true), the timeout
+  // passes (kTimeout) or the input fails (kLost, logged). The end of the
+  // input is kEndOfStream when `end_is_loss` is false (a log file), else a
+  // loss (a serial port that hung up, a gpsd socket that closed).
+  template <typename OnLine>
+  ReadStatus ReadFix(DurationNs timeout_ns, bool end_is_loss, OnLine on_line);
+
+  int fd_ = -1;
+  FdLineReader reader_;
+
+ private:
+  ReadStatus Failed(ReadStatus st);
+};
+
+template <typename OnLine>
+ReadStatus LineFixStream::ReadFix(DurationNs timeout_ns, bool end_is_loss, OnLine on_line) {
+  if (fd_ < 0) return ReadStatus::kLost;
+  const TimestampNs deadline = MonotonicNowNs() + timeout_ns;
+  std::string line;
+  for (;;) {
+    const ReadStatus st =
+        reader_.ReadLine(&line, std::max<DurationNs>(0, deadline - MonotonicNowNs()));
+    if (st == ReadStatus::kLost || (st == ReadStatus::kEndOfStream && end_is_loss)) {
+      return Failed(st);
+    }
+    if (st != ReadStatus::kOk) return st;
+    if (on_line(line)) return ReadStatus::kOk;
+  }
+}
+
 struct NmeaSerialOptions {
   std::string device;  // "/dev/ttyUSB0", a pty, or a log file of sentences
   int baud = 115200;   // 4800..921600; ignored for non-tty devices
@@ -39,16 +83,13 @@ struct NmeaSerialOptions {
   std::string Check() const;
 };
 
-class NmeaSerialStream final : public GnssFixStream {
+class NmeaSerialStream final : public LineFixStream {
  public:
   explicit NmeaSerialStream(const NmeaSerialOptions& options);
-  ~NmeaSerialStream() override;
 
   std::string Name() const override { return "nmea:" + options_.device; }
   std::string Open() override;
-  void Close() override;
   ReadStatus Next(GnssFix* fix, DurationNs timeout_ns) override;
-  int PollFd() const override { return fd_; }
   std::uint64_t BadInput() const override {
     return assembler_.Counters().bad_sentences + reader_.OverlongLines();
   }
@@ -56,9 +97,7 @@ class NmeaSerialStream final : public GnssFixStream {
 
  private:
   NmeaSerialOptions options_;
-  int fd_ = -1;
   bool is_tty_ = false;
-  FdLineReader reader_{-1, 256};
   NmeaFixAssembler assembler_;
   std::uint64_t line_no_ = 0;
 };
@@ -74,22 +113,17 @@ struct GpsdOptions {
   std::string Check() const;
 };
 
-class GpsdStream final : public GnssFixStream {
+class GpsdStream final : public LineFixStream {
  public:
   explicit GpsdStream(const GpsdOptions& options);
-  ~GpsdStream() override;
 
   std::string Name() const override;
   std::string Open() override;
-  void Close() override;
   ReadStatus Next(GnssFix* fix, DurationNs timeout_ns) override;
-  int PollFd() const override { return fd_; }
   std::uint64_t BadInput() const override { return bad_ + reader_.OverlongLines(); }
 
  private:
   GpsdOptions options_;
-  int fd_ = -1;
-  FdLineReader reader_{-1, 64 * 1024};
   std::uint64_t bad_ = 0;
 };
 

@@ -131,8 +131,7 @@ std::string GpsdOptions::Check() const {
   return quality_sigmas.Check();
 }
 
-GpsdStream::GpsdStream(const GpsdOptions& options) : options_(options) {}
-GpsdStream::~GpsdStream() { Close(); }
+GpsdStream::GpsdStream(const GpsdOptions& options) : LineFixStream(64 * 1024), options_(options) {}
 
 std::string GpsdStream::Name() const {
   return options_.unix_socket.empty()
@@ -173,39 +172,23 @@ std::string GpsdStream::Open() {
     Close();
     return err;
   }
-  reader_.Reset(fd_);
+  Adopt(fd_);
   return {};
 }
 
-void GpsdStream::Close() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  reader_.Reset(-1);
-}
-
 ReadStatus GpsdStream::Next(GnssFix* fix, DurationNs timeout_ns) {
-  if (fd_ < 0) return ReadStatus::kLost;
-  const TimestampNs deadline = MonotonicNowNs() + timeout_ns;
-  std::string line;
-  for (;;) {
-    const ReadStatus st =
-        reader_.ReadLine(&line, std::max<DurationNs>(0, deadline - MonotonicNowNs()));
-    if (st == ReadStatus::kEndOfStream || st == ReadStatus::kLost) {
-      EC_LOG(kError, "gnss") << Name() << ": connection lost"
-                             << (st == ReadStatus::kLost ? ": " + ErrnoText(reader_.LastErrno())
-                                                         : "");
-      return ReadStatus::kLost;  // a daemon socket closing is a loss, not an end
-    }
-    if (st != ReadStatus::kOk) return st;
-    if (line.empty()) continue;
+  // A daemon socket closing is a loss, not an end.
+  return ReadFix(timeout_ns, /*end_is_loss=*/true, [&](const std::string& line) {
+    if (line.empty()) return false;
     try {
-      if (ParseGpsdReport(line, Name(), options_.quality_sigmas, fix)) return ReadStatus::kOk;
+      return ParseGpsdReport(line, Name(), options_.quality_sigmas, fix);
     } catch (const InputError& e) {
       if (bad_++ < kMaxLoggedBad) {
         EC_LOG(kWarning, "gnss") << "skipping report: " << e.what();
       }
     }
-  }
+    return false;
+  });
 }
 
 }  // namespace edgecarve

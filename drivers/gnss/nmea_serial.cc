@@ -45,9 +45,7 @@ std::string NmeaSerialOptions::Check() const {
 }
 
 NmeaSerialStream::NmeaSerialStream(const NmeaSerialOptions& options)
-    : options_(options), assembler_(options.nmea) {}
-
-NmeaSerialStream::~NmeaSerialStream() { Close(); }
+    : LineFixStream(256), options_(options), assembler_(options.nmea) {}
 
 std::string NmeaSerialStream::Open() {
   Close();
@@ -77,39 +75,19 @@ std::string NmeaSerialStream::Open() {
     }
     tcflush(fd_, TCIFLUSH);  // drop the stale half-line buffered before we opened
   }
-  reader_.Reset(fd_);
+  Adopt(fd_);
   return {};
 }
 
-void NmeaSerialStream::Close() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  reader_.Reset(-1);
-}
-
 ReadStatus NmeaSerialStream::Next(GnssFix* fix, DurationNs timeout_ns) {
-  if (fd_ < 0) return ReadStatus::kLost;
-  const TimestampNs deadline = MonotonicNowNs() + timeout_ns;
-  std::string line;
-  for (;;) {
-    const ReadStatus st =
-        reader_.ReadLine(&line, std::max<DurationNs>(0, deadline - MonotonicNowNs()));
-    if (st == ReadStatus::kLost) {
-      EC_LOG(kError, "gnss") << options_.device << ": read: " << ErrnoText(reader_.LastErrno());
-      return st;
-    }
-    if (st == ReadStatus::kEndOfStream && is_tty_) {
-      // A serial device never ends: EOF means the other side hung up.
-      EC_LOG(kError, "gnss") << options_.device << ": device hung up";
-      return ReadStatus::kLost;
-    }
-    if (st != ReadStatus::kOk) return st;
+  // A serial device never ends: EOF there means the other side hung up; a
+  // log file simply ends.
+  return ReadFix(timeout_ns, /*end_is_loss=*/is_tty_, [&](const std::string& line) {
     ++line_no_;
-    if (auto f = assembler_.AddLine(line, options_.device + ":" + std::to_string(line_no_))) {
-      *fix = *f;
-      return ReadStatus::kOk;
-    }
-  }
+    auto f = assembler_.AddLine(line, options_.device + ":" + std::to_string(line_no_));
+    if (f) *fix = *f;
+    return f.has_value();
+  });
 }
 
 }  // namespace edgecarve

@@ -242,3 +242,69 @@ TEST(ConfigTest, LiveSourcesParseAndValidate) {
 
 }  // namespace
 }  // namespace edgecarve
+
+namespace edgecarve {
+namespace {
+
+TEST(ConfigTest, CanOdometryFusionAndLogReplayParse) {
+  const DaemonOptions o = ParseConfig(
+      "sources:\n"
+      "  camera: {driver: v4l2, fx: 500, fy: 500, cx: 320, cy: 240}\n"
+      "  gnss: {driver: nmea_log, origin: [45, 9, 100], nmea_log: {path: /tmp/d.nmea}}\n"
+      "  can:\n"
+      "    driver: candump_log\n"
+      "    candump_log: {path: /tmp/d.log, interface: can0}\n"
+      "    odometry:\n"
+      "      dbc_path: /tmp/v.dbc\n"
+      "      vehicle_speed: {message: VehicleDynamics, signal: VehicleSpeed}\n"
+      "      yaw_rate: {message: VehicleDynamics, signal: YawRate, scale: 0.5}\n"
+      "  fusion: {output_rate_hz: 50, antenna_in_vehicle: [0.5, 0, 1.5], min_quality: dgps}\n"
+      "  log_replay: {pace: false, log_start_ns: 5, anchor_realtime_ns: 7}\n",
+      "live.yaml");
+  EXPECT_EQ(o.sources.gnss.driver, GnssDriver::kNmeaLog);
+  EXPECT_EQ(o.sources.gnss.nmea_log.path, "/tmp/d.nmea");
+  EXPECT_EQ(o.sources.can.driver, CanDriver::kCandumpLog);
+  EXPECT_EQ(o.sources.can.candump_log.interface, "can0");
+  EXPECT_EQ(o.sources.can.odometry.yaw_rate.signal, "YawRate");
+  EXPECT_DOUBLE_EQ(o.sources.can.odometry.yaw_rate.scale, 0.5);
+  EXPECT_TRUE(o.sources.can.lenient_dbc);
+  EXPECT_DOUBLE_EQ(o.sources.fusion.output_rate_hz, 50);
+  EXPECT_DOUBLE_EQ(o.sources.fusion.antenna_in_vehicle.z(), 1.5);
+  EXPECT_EQ(o.sources.fusion.min_quality, FixQuality::kDgps);
+  EXPECT_FALSE(o.sources.log_replay.pace);
+  EXPECT_EQ(o.sources.log_replay.anchor_realtime_ns, 7);
+  // Round trip of the new sections.
+  const std::string text = EffectiveConfigYaml(o);
+  EXPECT_EQ(EffectiveConfigYaml(ParseConfig(text, "effective")), text);
+
+  const std::string unknown =
+      ErrorOf("sources:\n  can:\n    driver: socketcan\n    odometry:\n      vehicle_sped: {}\n");
+  EXPECT_NE(unknown.find("test.yaml:5:7: sources.can.odometry.vehicle_sped: unknown key (did you "
+                         "mean 'vehicle_speed'?)"),
+            std::string::npos)
+      << unknown;
+  const std::string no_dbc = ErrorOf(
+      "sources:\n  gnss: {origin: [45, 9, 100]}\n  can:\n    driver: socketcan\n"
+      "    odometry:\n      vehicle_speed: {message: A, signal: B}\n");
+  EXPECT_NE(no_dbc.find("test.yaml:4:5: sources.can.driver: odometry.dbc_path is empty"),
+            std::string::npos)
+      << no_dbc;
+  EXPECT_NE(ErrorOf("sources:\n  fusion: {output_rate_hz: 10}\n")
+                .find("test.yaml:2:12: sources.fusion.output_rate_hz"),
+            std::string::npos)
+      << ErrorOf("sources:\n  fusion: {output_rate_hz: 10}\n");
+  EXPECT_NE(
+      ErrorOf("sources:\n  fusion: {antenna_in_vehicle: [1, 2]}\n").find("expected 3 numbers"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf("sources:\n  can:\n    driver: candump_log\n    odometry: {dbc_path: x.dbc, "
+                    "vehicle_speed: {message: A, signal: B}}\n")
+                .find("candump_log.path must name the log file"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("sources:\n  can:\n    driver: candump_log\n    candump_log: {path: x}\n"
+                    "    odometry: {dbc_path: x.dbc, vehicle_speed: {message: A, signal: B}}\n")
+                .find("for CAN poses too"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace edgecarve

@@ -136,3 +136,34 @@ TEST(DbcTest, EncodeDecodeRoundTrip) {
 
 }  // namespace
 }  // namespace edgecarve
+
+namespace edgecarve {
+namespace {
+
+// Lenient mode (the daemon's default): malformed lines are skipped with
+// their file:line, the rest of the database stays usable.
+TEST(DbcTest, LenientModeSkipsMalformedLinesAndNamesThem) {
+  const std::string text =
+      "BO_ 100 Good: 8 X\n"
+      " SG_ Speed : 0|16@1+ (0.01,0) [0|655] \"km/h\" X\n"
+      " SG_ TooFar : 99|16@1+ (1,0) [0|1] \"\" X\n"
+      "BO_ notanumber Junk: 8 X\n"
+      " SG_ Orphan : 0|8@1+ (1,0) [0|1] \"\" X\n"
+      "BO_ 101 Other: 2 X\n"
+      " SG_ Yaw : 0|16@1- (0.01,0) [-327|327] \"deg/s\" X\n";
+  EXPECT_NE(ParseError(text).find("bad.dbc:3:"), std::string::npos);  // strict: the first error
+  std::vector<std::string> errors;
+  const DbcDatabase db = DbcDatabase::Parse(text, "bad.dbc", &errors);
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_NE(errors[0].find("bad.dbc:3:"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("does not fit"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[1].find("bad.dbc:4:"), std::string::npos) << errors[1];
+  ASSERT_EQ(db.Messages().size(), 2u);  // Junk and its signal are gone
+  EXPECT_NE(db.FindByName("Good")->FindSignal("Speed"), nullptr);
+  EXPECT_EQ(db.FindByName("Good")->FindSignal("TooFar"), nullptr);
+  EXPECT_NE(db.FindByName("Other")->FindSignal("Yaw"), nullptr);
+  EXPECT_EQ(db.FindByName("Other")->signals.size(), 1u);
+}
+
+}  // namespace
+}  // namespace edgecarve

@@ -16,6 +16,13 @@
  *   FAKE_V4L2_VANISH_AFTER N after N frames the device vanishes: DQBUF and
  *                         every other ioctl fail with ENODEV
  *   FAKE_V4L2_ABSENT_MS M  ... and opening the node fails with ENOENT for M ms
+ *   FAKE_V4L2_VANISH_ONCE 1  vanish only the first time (the re-opened device stays)
+ *   FAKE_V4L2_SHORT_EVERY N  every Nth frame is delivered with half its bytes
+ *   FAKE_V4L2_EPOCH_NS T   drive mode: frame k of FAKE_V4L2_FRAMES belongs to the
+ *                         CLOCK_REALTIME instant T + k / FPS; it is signalled then and
+ *                         carries that time as its (monotonic) timestamp, like a camera
+ *                         stamping exposures; nothing before T, the last frame after the
+ *                         end. Frames the reader is late for are skipped, not queued.
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -57,13 +64,16 @@ static struct {
   int streaming, vanished;
   unsigned long delivered;
   uint32_t sequence;
-  long error_every, skip_every, vanish_after, absent_ms;
+  long error_every, skip_every, vanish_after, absent_ms, short_every;
+  long long epoch_ns; /* drive mode when > 0 */
+  long long next_k;   /* drive mode: next frame index to deliver */
   unsigned char* frames[MAX_FRAMES];
   unsigned nframes;
   pthread_t ticker;
   int ticker_running;
 } dev = {.fd = -1};
 static struct timespec absent_until;
+static int vanished_before; /* FAKE_V4L2_VANISH_ONCE */
 
 int fake_v4l2_shim_active(void) { return 1; }
 
@@ -124,8 +134,48 @@ static void signal_ready(void) {
   if (write(dev.fd, &one, sizeof one) == sizeof one) ++dev.signalled;
 }
 
+static long long realtime_ns(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_REALTIME, &t);
+  return (long long)t.tv_sec * 1000000000LL + t.tv_nsec;
+}
+
+/* Drive mode: the frame due at or before now (never one already delivered). */
+static long long due_index(void) {
+  const long long period = (long long)(1e9 / dev.fps);
+  const long long now = realtime_ns();
+  if (now < dev.epoch_ns) return -1;
+  long long k = (now - dev.epoch_ns) / period;
+  return k;
+}
+
+static void* drive_ticker(void* arg) {
+  (void)arg;
+  for (;;) {
+    pthread_mutex_lock(&lock);
+    if (!dev.ticker_running) {
+      pthread_mutex_unlock(&lock);
+      return NULL;
+    }
+    const long long period = (long long)(1e9 / dev.fps);
+    const long long k = due_index();
+    if (dev.streaming && !dev.vanished && k >= dev.next_k && dev.signalled < dev.qlen &&
+        dev.signalled == 0)
+      signal_ready();
+    long long wake = dev.epoch_ns + (k < dev.next_k ? dev.next_k : k + 1) * period;
+    if (k < 0) wake = dev.epoch_ns;
+    pthread_mutex_unlock(&lock);
+    /* Short sleeps so that a stop request or a drained queue is seen quickly. */
+    const long long left = wake - realtime_ns();
+    const long long nap = left < 1000000 ? 1000000 : (left > 20000000 ? 20000000 : left);
+    struct timespec ts = {(time_t)(nap / 1000000000LL), (long)(nap % 1000000000LL)};
+    nanosleep(&ts, NULL);
+  }
+}
+
 static void* ticker(void* arg) {
   (void)arg;
+  if (dev.epoch_ns > 0) return drive_ticker(arg);
   for (;;) {
     pthread_mutex_lock(&lock);
     if (!dev.ticker_running) {
@@ -182,6 +232,12 @@ static int open_fake(void) {
   dev.skip_every = env_long("FAKE_V4L2_SKIP_EVERY", 0);
   dev.vanish_after = env_long("FAKE_V4L2_VANISH_AFTER", 0);
   dev.absent_ms = env_long("FAKE_V4L2_ABSENT_MS", 0);
+  dev.short_every = env_long("FAKE_V4L2_SHORT_EVERY", 0);
+  {
+    const char* e = getenv("FAKE_V4L2_EPOCH_NS");
+    dev.epoch_ns = e ? strtoll(e, NULL, 10) : 0;
+  }
+  if (vanished_before && env_long("FAKE_V4L2_VANISH_ONCE", 0) != 0) dev.vanish_after = 0;
   dev.delivered = 0;
   dev.sequence = 0;
   dev.vanished = 0;
@@ -199,6 +255,7 @@ static int open_fake(void) {
 
 static void vanish(void) {
   dev.vanished = 1;
+  vanished_before = 1;
   dev.streaming = 0;
   clock_gettime(CLOCK_MONOTONIC, &absent_until);
   absent_until.tv_sec += dev.absent_ms / 1000;
@@ -210,7 +267,11 @@ static void vanish(void) {
   signal_ready(); /* wake a poller so it sees the failure */
 }
 
-static void fill(unsigned char* dst) {
+static void fill(unsigned char* dst, long long k) {
+  if (k >= 0 && dev.nframes > 0) {
+    memcpy(dst, dev.frames[k < (long long)dev.nframes ? k : (long long)dev.nframes - 1], dev.size);
+    return;
+  }
   if (dev.nframes > 0) {
     memcpy(dst, dev.frames[dev.delivered % dev.nframes], dev.size);
     return;
@@ -303,12 +364,20 @@ static int fake_ioctl(unsigned long req, void* arg) {
       const unsigned idx = dev.queue[dev.qhead];
       dev.qhead = (dev.qhead + 1) % MAX_BUFFERS;
       --dev.qlen;
-      fill(dev.buffers[idx]);
+      long long k = -1;
+      if (dev.epoch_ns > 0) {
+        k = due_index();
+        if (k < dev.next_k) k = dev.next_k;
+        dev.next_k = k + 1;
+      }
+      fill(dev.buffers[idx], k);
       memset(b, 0, sizeof *b);
       b->type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
       b->memory = V4L2_MEMORY_MMAP;
       b->index = idx;
       b->bytesused = dev.size;
+      if (dev.short_every > 0 && (dev.delivered + 1) % (unsigned long)dev.short_every == 0)
+        b->bytesused = dev.size / 2;
       b->length = dev.size;
       b->field = V4L2_FIELD_NONE;
       b->flags = V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | V4L2_BUF_FLAG_TSTAMP_SRC_EOF;
@@ -317,7 +386,12 @@ static int fake_ioctl(unsigned long req, void* arg) {
         b->flags |= V4L2_BUF_FLAG_ERROR;
       b->sequence = dev.sequence++;
       if (dev.skip_every > 0 && dev.delivered % (unsigned long)dev.skip_every == 0) ++dev.sequence;
-      const double t = now_s(CLOCK_MONOTONIC);
+      double t = now_s(CLOCK_MONOTONIC);
+      if (k >= 0) {
+        /* The frame's drive time, on the monotonic clock as V4L2 reports it. */
+        const long long due = dev.epoch_ns + k * (long long)(1e9 / dev.fps);
+        t += (double)(due - realtime_ns()) * 1e-9;
+      }
       b->timestamp.tv_sec = (time_t)t;
       b->timestamp.tv_usec = (suseconds_t)((t - (double)(time_t)t) * 1e6);
       return 0;

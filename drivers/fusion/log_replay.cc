@@ -1,0 +1,120 @@
+#include "drivers/fusion/log_replay.h"
+
+#include <poll.h>
+#include <sys/timerfd.h>
+#include <unistd.h>
+
+#include <cerrno>
+
+#include "core/common/error.h"
+#include "core/common/log.h"
+
+namespace edgecarve {
+
+ReplayPacer::ReplayPacer() {
+  fd_ = timerfd_create(CLOCK_REALTIME, TFD_NONBLOCK | TFD_CLOEXEC);
+  if (fd_ < 0) {
+    EC_LOG(kError, "replay") << "timerfd_create: " << ErrnoText(errno);
+  }
+}
+
+ReplayPacer::~ReplayPacer() {
+  if (fd_ >= 0) close(fd_);
+}
+
+bool ReplayPacer::Due(TimestampNs due_realtime_ns, DurationNs timeout_ns) {
+  if (RealtimeNowNs() >= due_realtime_ns) return true;
+  if (fd_ < 0) return RealtimeNowNs() >= due_realtime_ns;  // degraded: callers poll by timeout
+  if (armed_ns_ != due_realtime_ns) {
+    // Re-arming also resets the expiry count, so the fd stops being readable
+    // for a record already delivered.
+    itimerspec spec{};
+    spec.it_value.tv_sec = due_realtime_ns / kNanosPerSecond;
+    spec.it_value.tv_nsec = due_realtime_ns % kNanosPerSecond;
+    if (timerfd_settime(fd_, TFD_TIMER_ABSTIME, &spec, nullptr) != 0) {
+      EC_LOG(kError, "replay") << "timerfd_settime: " << ErrnoText(errno);
+      return true;  // never stall a replay on a timer failure
+    }
+    armed_ns_ = due_realtime_ns;
+  }
+  if (timeout_ns > 0) {
+    pollfd p{fd_, POLLIN, 0};
+    poll(&p, 1, static_cast<int>((timeout_ns + kNanosPerMilli - 1) / kNanosPerMilli));
+  }
+  return RealtimeNowNs() >= due_realtime_ns;
+}
+
+ReplayedCandumpInput::ReplayedCandumpInput(std::string path, std::string interface_filter,
+                                           LogReplayTiming timing)
+    : inner_(std::move(path), std::move(interface_filter)), timing_(timing) {}
+
+std::string ReplayedCandumpInput::Open() {
+  pending_.reset();
+  return inner_.Open();
+}
+
+void ReplayedCandumpInput::Close() {
+  pending_.reset();
+  inner_.Close();
+}
+
+ReadStatus ReplayedCandumpInput::Next(CanFrame* frame, DurationNs timeout_ns) {
+  if (!pending_) {
+    CanFrame f;
+    const ReadStatus st = inner_.Next(&f, 0);
+    if (st != ReadStatus::kOk) return st;
+    f.time_ns += timing_.shift_ns;
+    pending_ = f;
+  }
+  if (timing_.pace && !pacer_.Due(pending_->time_ns, timeout_ns)) return ReadStatus::kTimeout;
+  *frame = *pending_;
+  pending_.reset();
+  return ReadStatus::kOk;
+}
+
+ReplayedNmeaLogStream::ReplayedNmeaLogStream(const NmeaSerialOptions& options,
+                                             LogReplayTiming timing)
+    : path_(options.device), inner_(options), timing_(timing) {}
+
+std::string ReplayedNmeaLogStream::Open() {
+  pending_.reset();
+  return inner_.Open();
+}
+
+void ReplayedNmeaLogStream::Close() {
+  pending_.reset();
+  inner_.Close();
+}
+
+ReadStatus ReplayedNmeaLogStream::Next(GnssFix* fix, DurationNs timeout_ns) {
+  if (!pending_) {
+    GnssFix f;
+    const ReadStatus st = inner_.Next(&f, 0);
+    if (st != ReadStatus::kOk) return st;
+    f.time_ns += timing_.shift_ns;
+    pending_ = f;
+  }
+  if (timing_.pace && !pacer_.Due(pending_->time_ns, timeout_ns)) return ReadStatus::kTimeout;
+  *fix = *pending_;
+  pending_.reset();
+  return ReadStatus::kOk;
+}
+
+std::optional<TimestampNs> FirstCandumpTime(const std::string& path,
+                                            const std::string& interface_filter) {
+  CandumpLogInput in(path, interface_filter);
+  if (const std::string e = in.Open(); !e.empty()) throw InputError("", e);
+  CanFrame f;
+  if (in.Next(&f, 0) != ReadStatus::kOk) return std::nullopt;
+  return f.time_ns;
+}
+
+std::optional<TimestampNs> FirstNmeaFixTime(const NmeaSerialOptions& options) {
+  NmeaSerialStream in(options);
+  if (const std::string e = in.Open(); !e.empty()) throw InputError("", e);
+  GnssFix fix;
+  if (in.Next(&fix, 0) != ReadStatus::kOk) return std::nullopt;
+  return fix.time_ns;
+}
+
+}  // namespace edgecarve

@@ -1,0 +1,426 @@
+// edgecarved end to end on its live sources: a camera (GigE through Aravis'
+// fake camera, or V4L2 through the LD_PRELOAD shim) streaming a generated
+// drive, and the vehicle pose fused from an NMEA log and a candump log made
+// from the same drive's ground truth, replayed on the daemon clock
+// (sources.log_replay). Bad input is mixed into the logs and the DBC; the
+// camera vanishes mid-stream and comes back. The daemon must keep running,
+// count everything in its STATUS reply, and end with a manifold mesh.
+//
+// Timing: the test picks an epoch a few seconds ahead; the logs are shifted
+// so that the drive's first frame time maps to it, and the fake cameras
+// serve frame k at epoch + k / fps (the GigE fake on its own frame grid,
+// which the epoch is aligned to; the V4L2 shim in its drive mode, stamping
+// each buffer with that time).
+//
+// The binary moves itself into a private network namespace before main()
+// (as tests/drivers/aravis does), so the daemon child inherits a network
+// with only loopback: the GigE traffic cannot leave the machine.
+#include <arv.h>
+#include <gtest/gtest.h>
+#include <net/if.h>
+#include <nlohmann/json.hpp>
+#include <sched.h>
+#include <signal.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "core/mesh/mesh_topology.h"
+#include "core/mesh/ply.h"
+#include "tests/common/test_support.h"
+#include "tests/integration/daemon_process.h"
+#include "tests/integration/live_drive_fixture.h"
+
+namespace edgecarve {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::BuiltProgram;
+using testing::ChildProcess;
+using testing::RunCommand;
+
+constexpr DurationNs kSecond = kNanosPerSecond;
+constexpr int kFrames = 60;  // 12 s of drive at 5 Hz
+constexpr double kFps = 5.0;
+
+std::string g_netns_error;
+const bool kPrivateNetwork = [] {
+  if (unshare(CLONE_NEWNET) != 0 && unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0) {
+    g_netns_error = std::string("unshare(CLONE_NEWNET): ") + std::strerror(errno);
+    return false;
+  }
+  const int s = socket(AF_INET, SOCK_DGRAM, 0);
+  ifreq ifr{};
+  std::strncpy(ifr.ifr_name, "lo", IFNAMSIZ - 1);
+  const bool up = s >= 0 && ioctl(s, SIOCGIFFLAGS, &ifr) == 0 &&
+                  (ifr.ifr_flags |= IFF_UP, ioctl(s, SIOCSIFFLAGS, &ifr) == 0);
+  if (s >= 0) close(s);
+  if (!up) g_netns_error = std::string("bringing lo up: ") + std::strerror(errno);
+  return up;
+}();
+
+DurationNs PeriodNs() { return static_cast<DurationNs>(1e9 / kFps); }
+
+// Strict 2-manifold check of a PLY (the final snapshot).
+TriangleMesh ParseManifold(const std::string& bytes) {
+  std::istringstream in(bytes);
+  PlyMetadata metadata;
+  TriangleMesh mesh = ReadPly(in, "snapshot", &metadata);
+  const TopologyReport topology = AnalyzeTopology(mesh);
+  EXPECT_TRUE(topology.IsManifold()) << topology.Summary();
+  EXPECT_TRUE(metadata.origin.valid);
+  return mesh;
+}
+
+std::string ReadFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+class LiveSourcesTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new testing::TempDir();
+    drive_ = new testing::LiveDrive(testing::MakeLiveDrive(root_->path(), kFrames, kFps, &why_));
+  }
+  static void TearDownTestSuite() {
+    delete drive_;
+    delete root_;
+  }
+  void SetUp() override {
+    if (drive_->dir.empty()) GTEST_SKIP() << why_;
+    ASSERT_TRUE(fs::exists(BuiltProgram("edgecarved"))) << "build edgecarved";
+    ASSERT_EQ(drive_->frames.size(), static_cast<std::size_t>(kFrames));
+  }
+  std::string Socket() const { return (dir_ / "q.sock").string(); }
+  std::vector<std::string> Args() const {
+    return {BuiltProgram("edgecarved").string(),
+            "--config",
+            (dir_ / "live.yaml").string(),
+            "--state-dir",
+            (dir_ / "state").string(),
+            "--socket",
+            Socket()};
+  }
+  nlohmann::json Query(const std::string& what) const {
+    std::string out;
+    const int rc = RunCommand("'" + BuiltProgram("edgecarvectl").string() + "' --socket '" +
+                                  Socket() + "' " + what + " 2>&1",
+                              &out);
+    if (rc != 0) return nlohmann::json();
+    try {
+      return nlohmann::json::parse(out);
+    } catch (const nlohmann::json::exception&) {
+      return nlohmann::json();
+    }
+  }
+  // Polls STATUS until `done` holds or the timeout passes; the last reply.
+  template <typename Pred>
+  nlohmann::json WaitStatus(Pred done, DurationNs timeout_ns, ChildProcess& daemon) const {
+    const TimestampNs end = MonotonicNowNs() + timeout_ns;
+    nlohmann::json status;
+    while (MonotonicNowNs() < end && daemon.Running()) {
+      nlohmann::json s = Query("status");
+      if (s.is_object() && s.contains("inputs")) {
+        status = s;
+        if (done(status)) break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    return status;
+  }
+  // An epoch `lead` ahead on the fake GigE camera's frame grid (multiples of
+  // the period on CLOCK_MONOTONIC), on CLOCK_REALTIME.
+  static TimestampNs GridEpoch(DurationNs lead) {
+    const TimestampNs mono = MonotonicNowNs(), real = RealtimeNowNs();
+    const TimestampNs slot = ((mono + lead) / PeriodNs() + 1) * PeriodNs();
+    return slot + (real - mono);
+  }
+  // The counters every run with bad input must show, and the log lines.
+  void ExpectBadInputReported(const nlohmann::json& status, const testing::LogFiles& logs,
+                              const std::string& log) const {
+    const nlohmann::json& in = status["inputs"];
+    EXPECT_TRUE(in["poses"]["fused"].get<bool>()) << in.dump();
+    EXPECT_GE(in["gnss"]["bad_input"].get<int>(), logs.bad.corrupt_sentences) << in.dump();
+    EXPECT_EQ(in["can"]["unknown_ids"].get<int>(), logs.bad.unknown_can_frames) << in.dump();
+    EXPECT_EQ(in["can"]["bad_input"].get<int>(), logs.bad.malformed_can_lines) << in.dump();
+    EXPECT_EQ(in["can"]["dbc_errors"].get<int>(), logs.bad.dbc_errors) << in.dump();
+    EXPECT_GT(in["can"]["odometry"].get<int>(), 500) << in.dump();
+    EXPECT_GT(in["fusion"]["fixes_used"].get<int>(), kFrames / 2) << in.dump();
+    EXPECT_GT(in["fusion"]["outputs"].get<int>(), 500) << in.dump();
+    EXPECT_NE(log.find("skipping NMEA"), std::string::npos);
+    EXPECT_NE(log.find("7AB"), std::string::npos) << "unknown CAN id logged";
+    EXPECT_NE(log.find(logs.candump.string() + ":"), std::string::npos) << "bad log line";
+    // The DBC problems are named by file:line when the daemon starts.
+    EXPECT_NE(log.find(logs.dbc.string() + ":"), std::string::npos) << log;
+  }
+  // SIGTERM, exit 0, final snapshot parses and is a 2-manifold; its triangles.
+  std::size_t StopAndCheckMesh(ChildProcess& daemon) const {
+    daemon.Signal(SIGTERM);
+    const std::optional<int> code = daemon.Wait(30 * kSecond);
+    EXPECT_TRUE(code.has_value()) << daemon.Log();
+    if (code) {
+      EXPECT_EQ(*code, 0) << daemon.Log();
+    }
+    const fs::path latest = dir_ / "state" / "latest.ply";
+    EXPECT_TRUE(fs::exists(latest)) << daemon.Log();
+    if (!fs::exists(latest)) return 0;
+    const TriangleMesh mesh = ParseManifold(ReadFile(latest));
+    return mesh.triangles.size();
+  }
+
+  static testing::TempDir* root_;
+  static testing::LiveDrive* drive_;
+  static std::string why_;
+  testing::TempDir dir_;
+};
+
+testing::TempDir* LiveSourcesTest::root_ = nullptr;
+testing::LiveDrive* LiveSourcesTest::drive_ = nullptr;
+std::string LiveSourcesTest::why_;
+
+// ---------------------------------------------------------------- GigE (Aravis)
+
+struct FakeFrames {
+  const testing::LiveDrive* drive = nullptr;
+  TimestampNs epoch_ns = 0;
+  std::atomic<std::uint64_t> served{0};
+};
+
+// Serves the frame whose drive time is nearest to now (frame 0 before the
+// epoch, the last after the end): the fake camera fills on its frame grid,
+// which the epoch sits on, so frame k goes out at epoch + k / fps.
+void FillDriveFrame(ArvBuffer* b, void* data, guint32, guint32, ArvPixelFormat fmt) {
+  auto* f = static_cast<FakeFrames*>(data);
+  const int w = f->drive->intrinsics.width, h = f->drive->intrinsics.height;
+  if (fmt != ARV_PIXEL_FORMAT_MONO_8 || arv_buffer_get_image_width(b) != w ||
+      arv_buffer_get_image_height(b) != h) {
+    return;
+  }
+  const double k = std::round(static_cast<double>(RealtimeNowNs() - f->epoch_ns) /
+                              static_cast<double>(PeriodNs()));
+  const auto n = static_cast<long>(f->drive->frames.size());
+  const long i = std::clamp(static_cast<long>(k), 0L, n - 1);
+  auto* dst = static_cast<std::uint8_t*>(const_cast<void*>(arv_buffer_get_data(b, nullptr)));
+  std::memcpy(dst, f->drive->frames[i].data(), f->drive->frames[i].size());
+  ++f->served;
+}
+
+TEST_F(LiveSourcesTest, GigECameraWithCanAndNmeaLogsBuildsAManifoldMesh) {
+  if (!kPrivateNetwork) {
+    GTEST_SKIP() << "no private network namespace (" << g_netns_error
+                 << "); GigE tests never run on the host network";
+  }
+  arv_disable_interface("USB3Vision");
+  const testing::LogFiles logs = testing::WriteLogs(*drive_, dir_.path(), /*bad_input=*/true);
+  FakeFrames frames;
+  frames.drive = drive_;
+  frames.epoch_ns = GridEpoch(8 * kSecond);
+  auto start_camera = [&frames] {
+    ArvGvFakeCamera* fake = arv_gv_fake_camera_new("127.0.0.1", "GVLIVE");
+    EXPECT_TRUE(arv_gv_fake_camera_is_running(fake));
+    arv_fake_camera_set_fill_pattern(arv_gv_fake_camera_get_fake_camera(fake), FillDriveFrame,
+                                     &frames);
+    return fake;
+  };
+  ArvGvFakeCamera* fake = start_camera();
+  char camera[512];
+  std::snprintf(camera, sizeof camera,
+                "driver: aravis, aravis: {camera: 'Aravis-Fake-GVLIVE@127.0.0.1', width: %d, "
+                "height: %d, frame_rate_hz: %g, buffer_count: 8}",
+                drive_->intrinsics.width, drive_->intrinsics.height, kFps);
+  std::ofstream(dir_ / "live.yaml") << testing::LiveConfig(*drive_, logs, camera, frames.epoch_ns);
+  ChildProcess daemon(Args(), {}, dir_ / "daemon.log");
+  ASSERT_TRUE(testing::WaitForSocket(Socket(), 30 * kSecond)) << daemon.Log();
+
+  // A third of the way through the drive the camera vanishes; it stays away
+  // until the daemon has noticed (Aravis: no heartbeat answer, ~6 s), then
+  // comes back and the driver reconnects.
+  const TimestampNs kill_at = frames.epoch_ns + kFrames / 3 * PeriodNs();
+  while (RealtimeNowNs() < kill_at && daemon.Running()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  g_object_unref(fake);
+  fake = nullptr;
+  const nlohmann::json lost = WaitStatus(
+      [](const nlohmann::json& s) { return s["inputs"]["camera"]["device_errors"].get<int>() > 0; },
+      30 * kSecond, daemon);
+  ASSERT_TRUE(lost.is_object()) << daemon.Log();
+  EXPECT_GT(lost["inputs"]["camera"]["device_errors"].get<int>(), 0) << daemon.Log();
+  fake = start_camera();
+  const std::uint64_t delivered_at_loss =
+      lost["inputs"]["camera"]["delivered"].get<std::uint64_t>();
+
+  // The drive ends, the poses end; the core catches up with the queued frames.
+  const TimestampNs drive_end = frames.epoch_ns + kFrames * PeriodNs();
+  nlohmann::json status = WaitStatus(
+      [&](const nlohmann::json& s) {
+        return RealtimeNowNs() > drive_end + 2 * kSecond &&
+               s["inputs"]["camera"]["reconnects"].get<int>() >= 1;
+      },
+      60 * kSecond, daemon);
+  std::uint64_t processed = 0;
+  for (int i = 0; i < 300 && daemon.Running(); ++i) {  // until the core is idle
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const nlohmann::json s = Query("status");
+    if (!s.is_object()) continue;
+    status = s;
+    const std::uint64_t now = s["frames_processed"].get<std::uint64_t>();
+    const nlohmann::json stats = Query("stats");
+    if (now == processed && stats.is_object() && stats["queues"]["frames_depth"] == 0) break;
+    processed = now;
+  }
+  ASSERT_TRUE(daemon.Running()) << daemon.Log();
+  const nlohmann::json stats = Query("stats");
+  const std::string log = daemon.Log();
+  ASSERT_TRUE(status.is_object()) << log;
+  const nlohmann::json& cam = status["inputs"]["camera"];
+  EXPECT_EQ(cam["reconnects"].get<int>(), 1) << status.dump();
+  EXPECT_GT(cam["delivered"].get<std::uint64_t>(), delivered_at_loss) << "frames after reconnect";
+  EXPECT_NE(log.find("reconnected"), std::string::npos) << log;
+  ExpectBadInputReported(status, logs, log);
+  const std::uint64_t frames_processed = status["frames_processed"].get<std::uint64_t>();
+  EXPECT_GE(frames_processed, static_cast<std::uint64_t>(kFrames / 4)) << stats.dump();
+  const std::uint64_t live_triangles = status["mesh"]["triangles"].get<std::uint64_t>();
+  const std::size_t triangles = StopAndCheckMesh(daemon);
+  EXPECT_GT(triangles, 100u) << log;
+  std::printf(
+      "gige: %llu frames delivered, %llu processed, %llu without pose, %llu stale, reconnects "
+      "%d, device errors %d, incomplete %d; mesh %llu live / %zu final triangles; fusion %d "
+      "outputs from %d fixes and %d CAN samples\n",
+      static_cast<unsigned long long>(cam["delivered"].get<std::uint64_t>()),
+      static_cast<unsigned long long>(frames_processed),
+      static_cast<unsigned long long>(stats["frames"]["dropped_no_pose"].get<std::uint64_t>()),
+      static_cast<unsigned long long>(stats["frames"]["dropped_stale"].get<std::uint64_t>()),
+      cam["reconnects"].get<int>(), cam["device_errors"].get<int>(),
+      cam["incomplete_frames"].get<int>(), static_cast<unsigned long long>(live_triangles),
+      triangles, status["inputs"]["fusion"]["outputs"].get<int>(),
+      status["inputs"]["fusion"]["fixes_used"].get<int>(),
+      status["inputs"]["can"]["odometry"].get<int>());
+  if (fake != nullptr) g_object_unref(fake);
+}
+
+// ---------------------------------------------------------------- V4L2 (shim)
+
+std::vector<std::string> ShimEnv(const testing::LiveDrive& drive, const std::string& frames,
+                                 TimestampNs epoch) {
+  return {"LD_PRELOAD=" + std::string(FAKE_V4L2_SHIM_PATH),
+          "FAKE_V4L2_PATH=/dev/video-fake0",
+          "FAKE_V4L2_FORMAT=GREY",
+          "FAKE_V4L2_WIDTH=" + std::to_string(drive.intrinsics.width),
+          "FAKE_V4L2_HEIGHT=" + std::to_string(drive.intrinsics.height),
+          "FAKE_V4L2_FPS=" + std::to_string(static_cast<int>(kFps)),
+          "FAKE_V4L2_FRAMES=" + frames,
+          "FAKE_V4L2_EPOCH_NS=" + std::to_string(epoch)};
+}
+
+std::string V4l2CameraYaml(const testing::LiveDrive& drive) {
+  char camera[256];
+  std::snprintf(camera, sizeof camera,
+                "driver: v4l2, v4l2: {device: /dev/video-fake0, width: %d, height: %d, "
+                "frame_rate_hz: %g, buffer_count: 4}",
+                drive.intrinsics.width, drive.intrinsics.height, kFps);
+  return camera;
+}
+
+TEST_F(LiveSourcesTest, V4l2CameraWithCanAndNmeaLogsBuildsAManifoldMesh) {
+  const testing::LogFiles logs = testing::WriteLogs(*drive_, dir_.path(), /*bad_input=*/true);
+  const std::string raw = testing::WriteRawFrames(*drive_, dir_.path());
+  const TimestampNs epoch = RealtimeNowNs() + 5 * kSecond;
+  std::ofstream(dir_ / "live.yaml")
+      << testing::LiveConfig(*drive_, logs, V4l2CameraYaml(*drive_), epoch);
+  std::vector<std::string> env = ShimEnv(*drive_, raw, epoch);
+  // Every 11th buffer arrives with half its bytes; after 25 frames the
+  // device vanishes for 1.5 s (once) and comes back.
+  env.push_back("FAKE_V4L2_SHORT_EVERY=11");
+  env.push_back("FAKE_V4L2_VANISH_AFTER=25");
+  env.push_back("FAKE_V4L2_VANISH_ONCE=1");
+  env.push_back("FAKE_V4L2_ABSENT_MS=1500");
+  ChildProcess daemon(Args(), env, dir_ / "daemon.log");
+  ASSERT_TRUE(testing::WaitForSocket(Socket(), 30 * kSecond)) << daemon.Log();
+
+  const TimestampNs drive_end = epoch + kFrames * PeriodNs();
+  nlohmann::json status =
+      WaitStatus([&](const nlohmann::json&) { return RealtimeNowNs() > drive_end + 2 * kSecond; },
+                 60 * kSecond, daemon);
+  std::uint64_t processed = 0;
+  for (int i = 0; i < 300 && daemon.Running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const nlohmann::json s = Query("status");
+    if (!s.is_object()) continue;
+    status = s;
+    const std::uint64_t now = s["frames_processed"].get<std::uint64_t>();
+    const nlohmann::json stats = Query("stats");
+    if (now == processed && stats.is_object() && stats["queues"]["frames_depth"] == 0) break;
+    processed = now;
+  }
+  ASSERT_TRUE(daemon.Running()) << daemon.Log();
+  const nlohmann::json stats = Query("stats");
+  const std::string log = daemon.Log();
+  ASSERT_TRUE(status.is_object()) << log;
+  const nlohmann::json& cam = status["inputs"]["camera"];
+  EXPECT_EQ(cam["reconnects"].get<int>(), 1) << status.dump();
+  EXPECT_GE(cam["conversion_errors"].get<int>(), 2) << status.dump();  // the short buffers
+  EXPECT_EQ(cam["bad_input"].get<int>(), cam["conversion_errors"].get<int>());
+  EXPECT_NE(log.find("camera lost"), std::string::npos) << log;
+  EXPECT_NE(log.find("reconnected"), std::string::npos) << log;
+  ExpectBadInputReported(status, logs, log);
+  const std::uint64_t frames_processed = status["frames_processed"].get<std::uint64_t>();
+  EXPECT_GE(frames_processed, static_cast<std::uint64_t>(kFrames / 4)) << stats.dump();
+  const std::uint64_t live_triangles = status["mesh"]["triangles"].get<std::uint64_t>();
+  const std::size_t triangles = StopAndCheckMesh(daemon);
+  EXPECT_GT(triangles, 100u) << log;
+  std::printf(
+      "v4l2: %llu frames delivered, %llu processed, %llu without pose, %llu stale, reconnects "
+      "%d, wrong-size frames %d; mesh %llu live / %zu final triangles; fusion %d outputs\n",
+      static_cast<unsigned long long>(cam["delivered"].get<std::uint64_t>()),
+      static_cast<unsigned long long>(frames_processed),
+      static_cast<unsigned long long>(stats["frames"]["dropped_no_pose"].get<std::uint64_t>()),
+      static_cast<unsigned long long>(stats["frames"]["dropped_stale"].get<std::uint64_t>()),
+      cam["reconnects"].get<int>(), cam["conversion_errors"].get<int>(),
+      static_cast<unsigned long long>(live_triangles), triangles,
+      status["inputs"]["fusion"]["outputs"].get<int>());
+}
+
+// A DBC that does not describe the mapped signal: CAN odometry is disabled
+// with the reason in the log and the status, the daemon runs on GNSS alone.
+TEST_F(LiveSourcesTest, UnusableDbcMappingFallsBackToGnssAndKeepsRunning) {
+  testing::LogFiles logs = testing::WriteLogs(*drive_, dir_.path(), /*bad_input=*/false);
+  const std::string raw = testing::WriteRawFrames(*drive_, dir_.path());
+  {
+    std::string dbc = ReadFile(logs.dbc);
+    const std::size_t at = dbc.find(" SG_ YawRate :");
+    ASSERT_NE(at, std::string::npos);
+    dbc.insert(at + 1, "x");  // "xSG_ YawRate": the line is no signal any more
+    std::ofstream(logs.dbc, std::ios::binary) << dbc;
+  }
+  const TimestampNs epoch = RealtimeNowNs() + 3 * kSecond;
+  std::ofstream(dir_ / "live.yaml")
+      << testing::LiveConfig(*drive_, logs, V4l2CameraYaml(*drive_), epoch);
+  ChildProcess daemon(Args(), ShimEnv(*drive_, raw, epoch), dir_ / "daemon.log");
+  ASSERT_TRUE(testing::WaitForSocket(Socket(), 30 * kSecond)) << daemon.Log();
+  const nlohmann::json status = WaitStatus(
+      [](const nlohmann::json& s) { return s["inputs"]["poses"]["delivered"].get<int>() > 5; },
+      30 * kSecond, daemon);
+  ASSERT_TRUE(status.is_object()) << daemon.Log();
+  const std::string disabled = status["inputs"]["can"]["disabled"].get<std::string>();
+  EXPECT_NE(disabled.find("YawRate"), std::string::npos) << disabled;
+  EXPECT_FALSE(status["inputs"]["poses"]["fused"].get<bool>());
+  EXPECT_GT(status["inputs"]["poses"]["delivered"].get<int>(), 5);
+  EXPECT_NE(daemon.Log().find("CAN odometry disabled"), std::string::npos) << daemon.Log();
+  EXPECT_TRUE(daemon.Running());
+  daemon.Signal(SIGTERM);
+  const std::optional<int> code = daemon.Wait(30 * kSecond);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0) << daemon.Log();
+}
+
+}  // namespace
+}  // namespace edgecarve
