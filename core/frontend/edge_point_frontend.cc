@@ -1,6 +1,7 @@
 #include "core/frontend/edge_point_frontend.h"
 
 #include <opencv2/video/tracking.hpp>
+#include <time.h>
 
 #include <stdexcept>
 #include <string>
@@ -49,7 +50,24 @@ FrontendTimings& FrontendTimings::operator+=(const FrontendTimings& o) {
   extraction_ns += o.extraction_ns;
   estimation_ns += o.estimation_ns;
   total_ns += o.total_ns;
+  pyramid_cpu_ns += o.pyramid_cpu_ns;
+  tracking_cpu_ns += o.tracking_cpu_ns;
+  filtering_cpu_ns += o.filtering_cpu_ns;
+  extraction_cpu_ns += o.extraction_cpu_ns;
+  estimation_cpu_ns += o.estimation_cpu_ns;
+  total_cpu_ns += o.total_cpu_ns;
   return *this;
+}
+
+StageClock StageClock::Now() {
+  StageClock clock;
+  clock.wall_ns = MonotonicNowNs();
+  timespec cpu{};
+  // CLOCK_PROCESS_CPUTIME_ID cannot fail on Linux; a failure leaves 0 (no CPU figure).
+  if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu) == 0) {
+    clock.cpu_ns = static_cast<DurationNs>(cpu.tv_sec) * kNanosPerSecond + cpu.tv_nsec;
+  }
+  return clock;
 }
 
 EdgePointFrontend::EdgePointFrontend(const FrontendOptions& options,
@@ -94,7 +112,7 @@ FrontendResult EdgePointFrontend::ProcessFrame(const Frame& frame, const Rigid3d
                                                DurationNs budget_ns) {
   Impl& s = *impl_;
   s.Validate(frame, world_from_camera);
-  const TimestampNs start = MonotonicNowNs();
+  const StageClock start = StageClock::Now();
   FrontendResult result;
   result.stats.frames = 1;
   result.stats.tracks_in = static_cast<int>(s.active.size());
@@ -114,8 +132,7 @@ FrontendResult EdgePointFrontend::ProcessFrame(const Frame& frame, const Rigid3d
   // tryReuseInputImage = false: the pyramid outlives the caller's frame.
   cv::buildOpticalFlowPyramid(image, pyramid, window, s.options.klt.max_level, true,
                               cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
-  const TimestampNs after_pyramid = MonotonicNowNs();
-  result.timings.pyramid_ns = after_pyramid - start;
+  StageClock::Now().AddSince(start, &result.timings.pyramid_ns, &result.timings.pyramid_cpu_ns);
   s.last_pyramid_ns = result.timings.pyramid_ns;
 
   if (s.previous_camera && !s.active.empty()) {
@@ -126,13 +143,15 @@ FrontendResult EdgePointFrontend::ProcessFrame(const Frame& frame, const Rigid3d
   ++s.frame_count;
   if (keyframe) {
     result.stats.keyframes = 1;
-    const TimestampNs before_estimation = MonotonicNowNs();
+    const StageClock before_estimation = StageClock::Now();
     s.EndLongTracks(&result.stats);
     result.update = s.EstimatePending(&result.stats);
-    result.timings.estimation_ns = MonotonicNowNs() - before_estimation;
-    const TimestampNs before_extraction = MonotonicNowNs();
-    s.ExtractNew(frame, budget_ns, start, &result);
-    result.timings.extraction_ns = MonotonicNowNs() - before_extraction;
+    const StageClock before_extraction = StageClock::Now();
+    before_extraction.AddSince(before_estimation, &result.timings.estimation_ns,
+                               &result.timings.estimation_cpu_ns);
+    s.ExtractNew(frame, budget_ns, start.wall_ns, &result);
+    StageClock::Now().AddSince(before_extraction, &result.timings.extraction_ns,
+                               &result.timings.extraction_cpu_ns);
     s.PruneCameras();
   }
 
@@ -140,7 +159,7 @@ FrontendResult EdgePointFrontend::ProcessFrame(const Frame& frame, const Rigid3d
   s.previous_camera = frame.sequence;
   s.previous_world_from_camera = world_from_camera;
   result.stats.tracks_out = static_cast<int>(s.active.size());
-  result.timings.total_ns = MonotonicNowNs() - start;
+  StageClock::Now().AddSince(start, &result.timings.total_ns, &result.timings.total_cpu_ns);
   s.totals += result.stats;
   s.total_timings += result.timings;
   return result;
@@ -148,7 +167,7 @@ FrontendResult EdgePointFrontend::ProcessFrame(const Frame& frame, const Rigid3d
 
 MapUpdate EdgePointFrontend::Finish() {
   Impl& s = *impl_;
-  const TimestampNs start = MonotonicNowNs();
+  const StageClock start = StageClock::Now();
   FrontendStats stats;
   std::vector<Track> live = std::move(s.active);
   s.active.clear();
@@ -156,8 +175,9 @@ MapUpdate EdgePointFrontend::Finish() {
   MapUpdate update = s.EstimatePending(&stats);
   s.PruneCameras();
   FrontendTimings timings;
-  timings.estimation_ns = MonotonicNowNs() - start;
+  StageClock::Now().AddSince(start, &timings.estimation_ns, &timings.estimation_cpu_ns);
   timings.total_ns = timings.estimation_ns;
+  timings.total_cpu_ns = timings.estimation_cpu_ns;
   s.totals += stats;
   s.total_timings += timings;
   return update;

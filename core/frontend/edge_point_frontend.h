@@ -75,6 +75,11 @@ struct FrontendStats {
   FrontendStats& operator+=(const FrontendStats& other);
 };
 
+// Wall time of each stage, and the process CPU time (every thread of the
+// process, OpenCV's and the estimation threads included) during it: on a
+// loaded machine the wall time grows with the load, the CPU time much less.
+// Other threads of the calling process count too, so the CPU figures are
+// exact only where the front-end runs alone (the benchmark).
 struct FrontendTimings {
   DurationNs pyramid_ns = 0;     // image pyramid (with derivatives)
   DurationNs tracking_ns = 0;    // KLT (and the backward pass when enabled)
@@ -82,6 +87,13 @@ struct FrontendTimings {
   DurationNs extraction_ns = 0;  // detector, spacing test, new tracks
   DurationNs estimation_ns = 0;  // triangulation + Gauss-Newton + MapUpdate
   DurationNs total_ns = 0;       // the whole call
+  // Process CPU time of the same stages.
+  DurationNs pyramid_cpu_ns = 0;
+  DurationNs tracking_cpu_ns = 0;
+  DurationNs filtering_cpu_ns = 0;
+  DurationNs extraction_cpu_ns = 0;
+  DurationNs estimation_cpu_ns = 0;
+  DurationNs total_cpu_ns = 0;
 
   FrontendTimings& operator+=(const FrontendTimings& other);
 };

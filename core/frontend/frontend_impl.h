@@ -14,6 +14,19 @@
 
 namespace edgecarve {
 
+// Wall and process CPU clocks read together, for FrontendTimings.
+struct StageClock {
+  TimestampNs wall_ns = 0;
+  DurationNs cpu_ns = 0;
+
+  static StageClock Now();
+  // Adds the time since `start` to a wall / CPU pair of FrontendTimings.
+  void AddSince(const StageClock& start, DurationNs* wall, DurationNs* cpu) const {
+    *wall += wall_ns - start.wall_ns;
+    *cpu += cpu_ns - start.cpu_ns;
+  }
+};
+
 struct TrackObservation {
   CameraId camera = 0;
   Eigen::Vector2f pixel = Eigen::Vector2f::Zero();
@@ -22,6 +35,11 @@ struct TrackObservation {
 struct Track {
   std::uint64_t id = 0;  // creation order; fixes the order of everything downstream
   std::vector<TrackObservation> observations;
+  // Unit normal of the edge at extraction (the image gradient direction);
+  // zero for corners. Kept for the whole track: over one keyframe interval
+  // the edge turns in the image by far less than the aperture model's
+  // tolerance.
+  Eigen::Vector2f edge_normal = Eigen::Vector2f::Zero();
 };
 
 struct CameraRecord {
@@ -47,8 +65,10 @@ struct EdgePointFrontend::Impl {
   // Moves a track out of the active set: to estimation when long enough.
   void EndTrack(Track&& track, FrontendStats* stats);
   void PruneCameras();
-  // Initial KLT guess for a track in the camera camera_from_world.
-  Eigen::Vector2f PredictPixel(const Track& track, const Rigid3d& camera_from_world) const;
+  // Initial KLT guess for a track in the camera camera_from_world;
+  // *from_depth tells whether it used the track's depth (two measurements).
+  Eigen::Vector2f PredictPixel(const Track& track, const Rigid3d& camera_from_world,
+                               bool* from_depth) const;
   int TrackBudget(DurationNs budget_ns, DurationNs pyramid_ns) const;
 
   FrontendOptions options;

@@ -58,9 +58,10 @@ void EdgePointFrontend::Impl::ExtractNew(const Frame& frame, DurationNs budget_n
     }
   }
   const double border = options.filters.border_px;
-  std::vector<Eigen::Vector2f> free;
+  std::vector<std::size_t> free;  // indices into candidates
   free.reserve(candidates.size());
-  for (const Eigen::Vector2f& c : candidates) {
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const Eigen::Vector2f& c = candidates[i];
     const int x = static_cast<int>(std::lround(c.x()));
     const int y = static_cast<int>(std::lround(c.y()));
     if (c.x() < border || c.y() < border || c.x() > intrinsics.width - 1.0 - border ||
@@ -69,7 +70,6 @@ void EdgePointFrontend::Impl::ExtractNew(const Frame& frame, DurationNs budget_n
       continue;
     }
     if (epipole) {
-      const std::size_t i = static_cast<std::size_t>(&c - candidates.data());
       const Eigen::Vector3d line = epipole->cross(Eigen::Vector3d(c.x(), c.y(), 1.0));
       const Eigen::Vector2d direction(line.y(), -line.x());
       const Eigen::Vector2d gradient = gradients[i].cast<double>();
@@ -79,7 +79,7 @@ void EdgePointFrontend::Impl::ExtractNew(const Frame& frame, DurationNs budget_n
         continue;
       }
     }
-    free.push_back(c);
+    free.push_back(i);
   }
 
   // Caps: the hard track limit, then what the next frame's tracking share of
@@ -104,9 +104,14 @@ void EdgePointFrontend::Impl::ExtractNew(const Frame& frame, DurationNs budget_n
   for (int k = 0; k < keep; ++k) {
     const std::size_t index =
         static_cast<std::size_t>((static_cast<long long>(k) * n) / std::max(1, keep));
+    const std::size_t candidate = free[index];
     Track track;
     track.id = next_track_id++;
-    track.observations.push_back({frame.sequence, free[index]});
+    track.observations.push_back({frame.sequence, candidates[candidate]});
+    if (candidate < gradients.size()) {
+      const float norm = gradients[candidate].norm();
+      if (norm > 0.0F) track.edge_normal = gradients[candidate] / norm;
+    }
     active.push_back(std::move(track));
   }
   stats.new_tracks = keep;
@@ -125,7 +130,8 @@ MapUpdate EdgePointFrontend::Impl::EstimatePending(FrontendStats* stats) {
     for (const TrackObservation& o : tracks[i].observations) {
       // Every referenced camera is kept until no track needs it (PruneCameras).
       const CameraRecord& record = cameras.at(o.camera);
-      observations.push_back({o.pixel.cast<double>(), record.camera_from_world});
+      observations.push_back(
+          {o.pixel.cast<double>(), record.camera_from_world, tracks[i].edge_normal.cast<double>()});
     }
     estimates[i] = EstimatePoint(intrinsics, observations, options.estimation);
   });

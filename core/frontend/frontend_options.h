@@ -44,10 +44,17 @@ struct CornerOptions {
 struct KltOptions {
   // Reference code: 31 px, 4 levels, 30 iterations, eps 0.1. Starting from the
   // pose-predicted pixel, a small window and few iterations keep the points
-  // and their accuracy at a quarter of the cost (docs/FRONTEND.md).
-  int window_px = 11;                 // square search window, pixels, odd
-  int max_level = 3;                  // pyramid levels above the base image
-  int max_iterations = 10;            // per level
+  // and their accuracy at a small fraction of the cost; larger windows are
+  // less accurate on the ground-truth drive (docs/FRONTEND.md).
+  int window_px = 9;  // square search window, pixels, odd
+  int max_level = 3;  // pyramid levels above the base image
+  // Levels above the base image searched for a track whose start is
+  // predicted from its depth (two or more measurements): that start is within
+  // a few pixels, and the coarse levels, needed for a track's first step
+  // (rotation-only prediction), there mostly pull KLT into wrong minima
+  // (docs/FRONTEND.md). <= max_level.
+  int predicted_max_level = 1;
+  int max_iterations = 5;             // per level
   double epsilon_px = 0.03;           // stop when the update is below this, pixels
   double min_eigen_threshold = 1e-4;  // OpenCV's minEigThreshold: reject flat windows
   // Start KLT at the pixel predicted from the known poses (depth from the last
@@ -74,8 +81,9 @@ struct TrackFilterOptions {
   // An edge-point whose edge runs within this angle of its epipolar line
   // (predicted from the last camera motion) is not started: KLT can slide
   // along such an edge without any epipolar error, which biases the depth.
-  // 0 = off (the default: on KITTI it removes a quarter of the points without
-  // measurably improving the others); corners are never tested.
+  // 0 = off (the default: on KITTI it removes a quarter of the points; the
+  // aperture model of EstimationOptions treats the same case gradually and
+  // keeps more points at the same accuracy); corners are never tested.
   double min_edge_epipolar_angle_deg = 0.0;
   double min_track_spacing_px = 3.0;  // no new point this close to an active track, pixels
   double border_px = 2.0;             // matches closer than this to the border are lost
@@ -91,12 +99,16 @@ struct EstimationOptions {
   double min_depth_m = 0.1;               // drop points closer than this to (or behind) a camera, m
   double min_triangulation_angle_deg = 1.0;  // largest angle between any two rays, degrees
   double min_baseline_m = 1e-3;  // camera centres closer than this give no depth: degenerate, m
-  // First-order uncertainty test: with measurements of pixel_sigma_px noise,
-  // the position's standard deviation along its worst direction (mostly
-  // depth) must not exceed max_position_sigma_m. It removes distant points
-  // seen over a short baseline, whose depth is too uncertain for carving.
-  double pixel_sigma_px = 0.3;        // assumed KLT measurement noise, pixels
-  double max_position_sigma_m = 0.5;  // m; infinity: off
+  // First-order uncertainty test: with measurements of pixel_sigma_px noise
+  // across the edge and along_edge_sigma_factor times that along it (the
+  // aperture problem: KLT on an edge is poorly held along the edge), the
+  // position's standard deviation along its worst direction (mostly depth)
+  // must not exceed max_position_sigma_m. It removes distant points seen over
+  // a short baseline and points whose edge runs nearly along its epipolar
+  // line, whose depth the track barely constrains. Corners are isotropic.
+  double pixel_sigma_px = 0.3;           // assumed KLT noise across an edge, pixels
+  double along_edge_sigma_factor = 3.0;  // noise along an edge / across it, >= 1; 1 = isotropic
+  double max_position_sigma_m = 0.45;    // m; infinity: off
 
   std::string Check() const;
 };

@@ -29,7 +29,9 @@ std::optional<Eigen::Vector3d> RayMidpoint(const Eigen::Vector3d& ca, const Eige
 }  // namespace
 
 Eigen::Vector2f EdgePointFrontend::Impl::PredictPixel(const Track& track,
-                                                      const Rigid3d& camera_from_world) const {
+                                                      const Rigid3d& camera_from_world,
+                                                      bool* from_depth) const {
+  *from_depth = false;
   const TrackObservation& last = track.observations.back();
   const CameraRecord& last_camera = cameras.at(last.camera);
   const Eigen::Vector3d last_ray = last_camera.camera.world_from_camera.linear() *
@@ -43,12 +45,16 @@ Eigen::Vector2f EdgePointFrontend::Impl::PredictPixel(const Track& track,
     const auto point = RayMidpoint(before_camera.camera.world_from_camera.translation(), before_ray,
                                    last_camera.camera.world_from_camera.translation(), last_ray);
     if (point) predicted = intrinsics.Project(camera_from_world * *point);
+    *from_depth = predicted.has_value();
   }
   if (!predicted) {
     // Infinitely far point: only the rotation moves it.
     predicted = intrinsics.Project(camera_from_world.linear() * last_ray);
   }
-  if (!predicted || !predicted->allFinite() || !intrinsics.Contains(*predicted)) return last.pixel;
+  if (!predicted || !predicted->allFinite() || !intrinsics.Contains(*predicted)) {
+    *from_depth = false;
+    return last.pixel;
+  }
   return predicted->cast<float>();
 }
 
@@ -102,7 +108,7 @@ void EdgePointFrontend::Impl::TrackActive(const std::vector<cv::Mat>& pyramid, c
   }
   if (active.empty()) return;
 
-  const TimestampNs start = MonotonicNowNs();
+  const StageClock start = StageClock::Now();
   std::vector<cv::Point2f> previous_points;
   previous_points.reserve(active.size());
   for (const Track& track : active) {
@@ -113,31 +119,53 @@ void EdgePointFrontend::Impl::TrackActive(const std::vector<cv::Mat>& pyramid, c
   const cv::Size window(klt.window_px, klt.window_px);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                   klt.max_iterations, klt.epsilon_px);
-  std::vector<cv::Point2f> points;
-  int flags = 0;
-  if (klt.predict_from_poses) {
-    const Rigid3d camera_from_world = world_from_camera.inverse();
-    points.reserve(active.size());
-    for (const Track& track : active) {
-      const Eigen::Vector2f p = PredictPixel(track, camera_from_world);
-      points.emplace_back(p.x(), p.y());
+  // Start points, and which tracks can skip the coarse pyramid levels.
+  std::vector<cv::Point2f> points(previous_points);
+  std::vector<std::size_t> groups[2];  // [0]: all levels, [1]: predicted_max_level
+  const Rigid3d camera_from_world = world_from_camera.inverse();
+  for (std::size_t i = 0; i < active.size(); ++i) {
+    bool from_depth = false;
+    if (klt.predict_from_poses) {
+      const Eigen::Vector2f p = PredictPixel(active[i], camera_from_world, &from_depth);
+      points[i] = cv::Point2f(p.x(), p.y());
     }
-    flags = cv::OPTFLOW_USE_INITIAL_FLOW;
+    groups[from_depth ? 1 : 0].push_back(i);
   }
-  std::vector<std::uint8_t> status;
-  std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(previous_pyramid, pyramid, previous_points, points, status, error,
-                           window, klt.max_level, criteria, flags, klt.min_eigen_threshold);
-  std::vector<cv::Point2f> back_points;
-  std::vector<std::uint8_t> back_status;
-  if (klt.forward_backward_check) {
-    back_points = previous_points;
-    cv::calcOpticalFlowPyrLK(pyramid, previous_pyramid, points, back_points, back_status, error,
-                             window, klt.max_level, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
-                             klt.min_eigen_threshold);
+  std::vector<std::uint8_t> status(active.size(), 0);
+  std::vector<cv::Point2f> back_points(previous_points);
+  std::vector<std::uint8_t> back_status(active.size(), 0);
+  const int flags = klt.predict_from_poses ? cv::OPTFLOW_USE_INITIAL_FLOW : 0;
+  for (int g = 0; g < 2; ++g) {
+    const std::vector<std::size_t>& group = groups[g];
+    if (group.empty()) continue;
+    const int levels = g == 0 ? klt.max_level : klt.predicted_max_level;
+    std::vector<cv::Point2f> from, to;
+    from.reserve(group.size());
+    to.reserve(group.size());
+    for (std::size_t i : group) {
+      from.push_back(previous_points[i]);
+      to.push_back(points[i]);
+    }
+    std::vector<std::uint8_t> ok;
+    std::vector<float> error;
+    cv::calcOpticalFlowPyrLK(previous_pyramid, pyramid, from, to, ok, error, window, levels,
+                             criteria, flags, klt.min_eigen_threshold);
+    for (std::size_t j = 0; j < group.size(); ++j) {
+      points[group[j]] = to[j];
+      status[group[j]] = ok[j];
+    }
+    if (klt.forward_backward_check) {
+      std::vector<cv::Point2f> back(from);
+      cv::calcOpticalFlowPyrLK(pyramid, previous_pyramid, to, back, ok, error, window, levels,
+                               criteria, cv::OPTFLOW_USE_INITIAL_FLOW, klt.min_eigen_threshold);
+      for (std::size_t j = 0; j < group.size(); ++j) {
+        back_points[group[j]] = back[j];
+        back_status[group[j]] = ok[j];
+      }
+    }
   }
-  const TimestampNs after_klt = MonotonicNowNs();
-  result->timings.tracking_ns = after_klt - start;
+  const StageClock after_klt = StageClock::Now();
+  after_klt.AddSince(start, &result->timings.tracking_ns, &result->timings.tracking_cpu_ns);
   tracking_ns_per_track =
       static_cast<double>(result->timings.tracking_ns) / static_cast<double>(active.size());
 
@@ -182,7 +210,8 @@ void EdgePointFrontend::Impl::TrackActive(const std::vector<cv::Mat>& pyramid, c
     }
   }
   active = std::move(keep);
-  result->timings.filtering_ns = MonotonicNowNs() - after_klt;
+  StageClock::Now().AddSince(after_klt, &result->timings.filtering_ns,
+                             &result->timings.filtering_cpu_ns);
 }
 
 }  // namespace edgecarve

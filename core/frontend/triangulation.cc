@@ -36,11 +36,15 @@ double SquaredCost(const PinholeIntrinsics& k, const std::vector<PointObservatio
   return sum;
 }
 
-// Sum of J^T J of the pixel residuals at a point (the Gauss-Newton normal
-// matrix); zero contributions from cameras the point is behind.
-Eigen::Matrix3d NormalMatrix(const PinholeIntrinsics& k,
-                             const std::vector<PointObservation>& observations,
-                             const Eigen::Vector3d& point) {
+// Information matrix of the position, sum of J^T W J over the observations,
+// in units of 1 / pixel_sigma^2: W = I for corners; for an edge with unit
+// normal n and tangent t, W = n n^T + t t^T / factor^2 (the measurement is
+// `factor` times less certain along the edge). Cameras the point is behind
+// contribute nothing.
+Eigen::Matrix3d InformationMatrix(const PinholeIntrinsics& k,
+                                  const std::vector<PointObservation>& observations,
+                                  const Eigen::Vector3d& point, double along_edge_factor) {
+  const double along_weight = 1.0 / (along_edge_factor * along_edge_factor);
   Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
   for (const auto& o : observations) {
     const Eigen::Vector3d pc = o.camera_from_world * point;
@@ -50,7 +54,15 @@ Eigen::Matrix3d NormalMatrix(const PinholeIntrinsics& k,
     d_proj << k.fx * inv_z, 0.0, -k.fx * pc.x() * inv_z * inv_z, 0.0, k.fy * inv_z,
         -k.fy * pc.y() * inv_z * inv_z;
     const Eigen::Matrix<double, 2, 3> jacobian = d_proj * o.camera_from_world.linear();
-    h.noalias() += jacobian.transpose() * jacobian;
+    const double norm = o.edge_normal.norm();
+    if (norm > 0.0 && along_weight < 1.0) {
+      const Eigen::Vector2d n = o.edge_normal / norm;
+      const Eigen::Vector2d t(-n.y(), n.x());
+      const Eigen::Matrix2d weight = n * n.transpose() + along_weight * t * t.transpose();
+      h.noalias() += jacobian.transpose() * weight * jacobian;
+    } else {
+      h.noalias() += jacobian.transpose() * jacobian;
+    }
   }
   return h;
 }
@@ -282,9 +294,11 @@ PointEstimate EstimatePoint(const PinholeIntrinsics& intrinsics,
     nearest = std::min(nearest, pc.norm());
   }
   // Standard deviation along the worst direction for the assumed pixel noise:
-  // sigma / sqrt(smallest eigenvalue of J^T J).
+  // sigma / sqrt(smallest eigenvalue of the information matrix).
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(
-      NormalMatrix(intrinsics, observations, estimate.point_in_world), Eigen::EigenvaluesOnly);
+      InformationMatrix(intrinsics, observations, estimate.point_in_world,
+                        options.along_edge_sigma_factor),
+      Eigen::EigenvaluesOnly);
   const double min_eigenvalue = eigen.eigenvalues()(0);
   estimate.position_sigma_m = min_eigenvalue > 0.0
                                   ? options.pixel_sigma_px / std::sqrt(min_eigenvalue)

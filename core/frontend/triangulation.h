@@ -22,6 +22,9 @@ namespace edgecarve {
 struct PointObservation {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
   Rigid3d camera_from_world = Rigid3d::Identity();
+  // Unit normal of the tracked edge in this image (zero: a corner, whose
+  // measurement noise is isotropic). Used by the uncertainty test only.
+  Eigen::Vector2d edge_normal = Eigen::Vector2d::Zero();
 };
 
 enum class EstimateStatus {
@@ -44,7 +47,8 @@ struct PointEstimate {
   double mean_reprojection_error_px = 0.0;
   double triangulation_angle_deg = 0.0;
   // Standard deviation of the position along its worst direction, from the
-  // Gauss-Newton normal matrix and options.pixel_sigma_px.
+  // information matrix of the measurements with options.pixel_sigma_px
+  // across edges and options.along_edge_sigma_factor times more along them.
   double position_sigma_m = 0.0;
   int iterations = 0;  // Gauss-Newton iterations run
 };

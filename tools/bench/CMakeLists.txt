@@ -1,9 +1,14 @@
 # Benchmark programs (performance is measured here, never in timed tests).
 edgecarve_add_executable(NAME edgecarve-frontend-bench SRCS frontend_bench.cc
-  LINK edgecarve_frontend edgecarve_replay edgecarve_common opencv_core)
+  LINK edgecarve_frontend edgecarve_eval edgecarve_mesh edgecarve_replay edgecarve_common
+       opencv_core)
 edgecarve_add_executable(NAME edgecarve-carving-drive SRCS carving_drive.cc
   LINK edgecarve_carving)
 if(EDGECARVE_BENCHMARKS_ENABLED)
   edgecarve_add_executable(NAME edgecarve-carving-bench SRCS carving_bench.cc
     LINK edgecarve_carving CGAL::CGAL benchmark::benchmark)
 endif()
+# End-to-end pipeline benchmark: per-stage times, real-time factor, points, RSS.
+edgecarve_add_executable(NAME edgecarve-benchmark SRCS pipeline_bench.cc
+  LINK edgecarve_frontend edgecarve_carving edgecarve_mesh edgecarve_replay edgecarve_common
+       nlohmann_json::nlohmann_json)

@@ -26,6 +26,9 @@ TEST(FrontendOptionsTest, InvalidFieldsAreNamed) {
   options.klt.window_px = 20;
   EXPECT_NE(options.Check().find("klt.window_px"), std::string::npos);
   options = FrontendOptions();
+  options.klt.predicted_max_level = options.klt.max_level + 1;
+  EXPECT_NE(options.Check().find("klt.predicted_max_level"), std::string::npos);
+  options = FrontendOptions();
   options.filters.min_track_length = 1;
   EXPECT_NE(options.Check().find("filters.min_track_length"), std::string::npos);
   options = FrontendOptions();
@@ -37,6 +40,9 @@ TEST(FrontendOptionsTest, InvalidFieldsAreNamed) {
   options = FrontendOptions();
   options.num_threads = 0;
   EXPECT_NE(options.Check().find("num_threads"), std::string::npos);
+  options = FrontendOptions();
+  options.estimation.along_edge_sigma_factor = 0.5;
+  EXPECT_NE(options.Check().find("estimation.along_edge_sigma_factor"), std::string::npos);
   options = FrontendOptions();
   options.corners.fast_threshold = 0;
   EXPECT_NE(options.Check().find("corners.fast_threshold"), std::string::npos);

@@ -164,35 +164,45 @@ GroundTruthResult RunAgainstGroundTruth(const FrontendOptions& options) {
   return r;
 }
 
+// The issue's bounds on this drive: median distance <= 0.05 m within 20 m,
+// fewer than 1 % of all accepted points beyond 0.5 m, no point of the car.
+constexpr double kMaxMedianWithin20m = 0.05;
+constexpr double kMaxFractionBeyondHalfMetre = 0.01;
+
 TEST(FrontendSimGroundTruthTest, PrecisionProfileMeetsTheGroundTruthBounds) {
-  // Exact poses allow the precision profile: forward-backward check, a 0.1 m
-  // bound on the predicted position uncertainty and no edge-points along
-  // their epipolar lines (the defaults are tuned for KITTI's noisier OXTS
-  // poses; docs/FRONTEND.md compares both).
+  // Exact poses allow the precision profile: forward-backward check and a
+  // 0.15 m bound on the predicted position uncertainty (aperture model of
+  // the defaults). It keeps 487 points per keyframe on KITTI, below the
+  // issue's 1000 (docs/FRONTEND.md).
   FrontendOptions options;
   options.klt.forward_backward_check = true;
-  options.estimation.max_position_sigma_m = 0.1;
-  options.filters.min_edge_epipolar_angle_deg = 15.0;
+  options.estimation.max_position_sigma_m = 0.15;
   const GroundTruthResult r = RunAgainstGroundTruth(options);
   ASSERT_GT(r.points, 1000U);
   EXPECT_GE(r.frames_with_car, 5);
-  EXPECT_GT(r.totals.rejected_edge_along_epipolar, 0);
-  EXPECT_LE(r.median_within_20m_m, 0.05);
-  EXPECT_LT(r.farther_than_half_metre, static_cast<int>(r.points) / 100);
+  EXPECT_GT(r.totals.rejected_forward_backward, 0);
+  EXPECT_GT(r.totals.rejected_uncertain, 0);
+  EXPECT_LE(r.median_within_20m_m, kMaxMedianWithin20m);
+  EXPECT_LT(r.farther_than_half_metre, kMaxFractionBeyondHalfMetre * static_cast<double>(r.points));
   EXPECT_EQ(r.on_car, 0);
 }
 
-TEST(FrontendSimGroundTruthTest, DefaultsOnTheSameDrive) {
-  // The KITTI-tuned defaults keep far more points, at a known cost in
-  // outliers (recorded in docs/FRONTEND.md); these bounds guard that level.
+TEST(FrontendSimGroundTruthTest, DefaultsMeetTheMedianBoundOnly) {
+  // The defaults meet the issue's median bound. They do NOT meet its outlier
+  // and moving-car bounds (measured 6.7 % beyond 0.5 m, 7 points of the car):
+  // every configuration measured that keeps >= 1000 points per keyframe on
+  // KITTI leaves > 6 % here (docs/FRONTEND.md, "Defaults versus the
+  // ground-truth bounds"). The last two checks guard the measured level
+  // against regressions; they are not the issue's bounds.
   const GroundTruthResult r = RunAgainstGroundTruth(FrontendOptions());
   RecordProperty("median_within_20m_m", std::to_string(r.median_within_20m_m));
   RecordProperty("farther_than_half_metre", std::to_string(r.farther_than_half_metre));
   RecordProperty("points", std::to_string(r.points));
   RecordProperty("on_car", std::to_string(r.on_car));
-  ASSERT_GT(r.points, 2000U);
-  EXPECT_LE(r.median_within_20m_m, 0.08);
-  EXPECT_LT(r.farther_than_half_metre, static_cast<int>(r.points) / 8);
+  ASSERT_GT(r.points, 3000U);
+  EXPECT_LE(r.median_within_20m_m, kMaxMedianWithin20m);
+  EXPECT_LT(r.farther_than_half_metre, 0.08 * static_cast<double>(r.points));
+  EXPECT_LE(r.on_car, 10);
 }
 
 }  // namespace

@@ -238,5 +238,42 @@ TEST(TriangulationTest, RangeAngleAndReprojectionLimits) {
   EXPECT_GT(e.mean_reprojection_error_px, 2.0);
 }
 
+TEST(TriangulationTest, AlongEdgeNoiseInflatesTheSigmaOfEdgesAlongTheEpipolarLine) {
+  // The aperture model: a measurement on an edge is along_edge_sigma_factor
+  // times less certain along the edge. An edge running along the epipolar
+  // line (the pixel's flow direction) then holds the depth that much less;
+  // an edge across it keeps the depth; a corner (no normal) is isotropic.
+  const PinholeIntrinsics k = KittiLikeCamera();
+  std::mt19937 rng(8);
+  const auto exact = Observe(k, DrivingPoses(8), Eigen::Vector3d(6.0, 1.0, 18.0), 0.0, &rng);
+  const Eigen::Vector2d flow = (exact.back().pixel - exact.front().pixel).normalized();
+  auto with_normal = [&](const Eigen::Vector2d& normal) {
+    auto observations = exact;
+    for (auto& o : observations) o.edge_normal = normal;
+    return observations;
+  };
+  EstimationOptions options;
+  options.max_position_sigma_m = std::numeric_limits<double>::infinity();
+  options.along_edge_sigma_factor = 3.0;
+  const PointEstimate corner = EstimatePoint(k, exact, options);
+  const PointEstimate along =
+      EstimatePoint(k, with_normal(Eigen::Vector2d(-flow.y(), flow.x())), options);
+  const PointEstimate across = EstimatePoint(k, with_normal(flow), options);
+  ASSERT_EQ(corner.status, EstimateStatus::kAccepted) << ToString(corner.status);
+  ASSERT_EQ(along.status, EstimateStatus::kAccepted) << ToString(along.status);
+  ASSERT_EQ(across.status, EstimateStatus::kAccepted) << ToString(across.status);
+  // The model changes the uncertainty only, never the estimate.
+  EXPECT_EQ(along.point_in_world, corner.point_in_world);
+  EXPECT_GT(along.position_sigma_m, 2.5 * corner.position_sigma_m);
+  EXPECT_LE(along.position_sigma_m, 3.0 * corner.position_sigma_m * (1.0 + 1e-9));
+  EXPECT_LT(across.position_sigma_m, 1.2 * corner.position_sigma_m);
+  EXPECT_GE(across.position_sigma_m, corner.position_sigma_m * (1.0 - 1e-9));
+  // Factor 1: isotropic whatever the normal.
+  options.along_edge_sigma_factor = 1.0;
+  EXPECT_NEAR(
+      EstimatePoint(k, with_normal(Eigen::Vector2d(-flow.y(), flow.x())), options).position_sigma_m,
+      corner.position_sigma_m, 1e-12);
+}
+
 }  // namespace
 }  // namespace edgecarve
