@@ -60,6 +60,8 @@ void AddCounts(const CarverStats& s, CarverStats* t) {
   t->rays_untraced += s.rays_untraced;
   t->cells_traversed += s.cells_traversed;
   t->walk_failures += s.walk_failures;
+  t->group_attempts += s.group_attempts;
+  t->group_successes += s.group_successes;
   t->cells_added_to_o += s.cells_added_to_o;
   t->cells_removed_from_o += s.cells_removed_from_o;
   t->cells_retired += s.cells_retired;
@@ -168,6 +170,19 @@ void Carver::Impl::AddPoint(const MapPoint& point, std::vector<Candidate>* candi
     const double d2 = (Eigen::Vector3d(c.x(), c.y(), c.z()) - p).squaredNorm();
     if (d2 > max_sq || d2 == 0.0) continue;
     if (std::find(cams.begin(), cams.end(), id) == cams.end()) cams.push_back(id);
+  }
+  const std::size_t keep = options_.max_rays_per_point;
+  if (keep > 0 && cams.size() > keep) {
+    // Views spread evenly over the track, its two ends always kept: nearby
+    // views of one track carve nearly the same cells.
+    std::vector<CameraId> spread;
+    spread.reserve(keep);
+    const std::size_t n = cams.size();
+    for (std::size_t k = 0; k < keep; ++k) {
+      const std::size_t at = keep == 1 ? n - 1 : (k * (n - 1) + (keep - 1) / 2) / (keep - 1);
+      if (spread.empty() || spread.back() != cams[at]) spread.push_back(cams[at]);
+    }
+    cams = std::move(spread);
   }
   if (cams.empty()) {
     ++stats_.rejected_no_rays;
@@ -340,7 +355,14 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
         rings = std::min<int>(options_.max_shrink_rings,
                               rings + static_cast<int>(points_[cand.point_slot].attempts));
       }
-      VertexRingRegion(cand.conflict, rings, region_stamp, &region);
+      // E = cells sharing a vertex with the (rings - 1)-ring region: the
+      // last ring is represented by marking those vertices, not enumerated.
+      region.clear();
+      VertexRingRegion(cand.conflict, std::max(rings - 1, 0), region_stamp, &region);
+      if (rings == 0) continue;
+      for (const Cell& c : region) {
+        for (int i = 0; i < 4; ++i) c->vertex(i)->info().stamp = region_stamp;
+      }
       for (const Cell& d : cand.conflict) {
         if (InO(d)) targets.push_back(d);
       }

@@ -70,6 +70,8 @@ struct CarverStats {
   std::uint64_t rays_untraced = 0;
   std::uint64_t cells_traversed = 0;  // by all walks of this update
   std::uint64_t walk_failures = 0;
+  std::uint64_t group_attempts = 0;   // several-at-once steps tried (grow and shrink)
+  std::uint64_t group_successes = 0;
   std::uint64_t cells_added_to_o = 0;
   std::uint64_t cells_removed_from_o = 0;
   std::uint64_t cells_retired = 0;

@@ -126,6 +126,19 @@ std::string Carver::Impl::CheckInvariants() const {
       }
     }
   }
+  std::unordered_map<std::uint64_t, std::uint32_t> incident_o;
+  for (auto c = dt_.all_cells_begin(); c != dt_.all_cells_end(); ++c) {
+    if (!InO(c)) continue;
+    for (int i = 0; i < 4; ++i) ++incident_o[c->vertex(i)->info().key];
+  }
+  for (auto v = dt_.finite_vertices_begin(); v != dt_.finite_vertices_end(); ++v) {
+    const auto it = incident_o.find(v->info().key);
+    if (v->info().o_cells != (it == incident_o.end() ? 0U : it->second)) {
+      problems << "vertex " << v->info().key << " O-incidence count " << v->info().o_cells
+               << " is stale; ";
+      break;
+    }
+  }
   if (o_count != o_cells_) problems << "O count " << o_cells_ << " vs " << o_count << "; ";
   if (boundary.size() != boundary_.size()) {
     problems << "boundary size " << boundary_.size() << " vs " << boundary.size() << "; ";

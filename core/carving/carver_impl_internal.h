@@ -67,6 +67,8 @@ struct RayRecord {
   std::uint32_t point = 0;
   std::uint32_t generation = 0;   // bumped at every untrace: stales cell ray-list entries
   std::uint32_t incarnation = 0;  // bumped at every reuse of the slot
+  std::uint32_t group_stamp = 0;  // UntraceAround: group_head valid while equal to its stamp
+  std::uint32_t group_head = 0;
   RayState state = RayState::kFree;
 };
 

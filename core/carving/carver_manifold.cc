@@ -72,11 +72,13 @@ void Carver::Impl::SetO(Cell c, bool in_o) {
     c->info().flags |= kInO;
     ++o_cells_;
     ++stats_.cells_added_to_o;
+    for (int i = 0; i < 4; ++i) ++c->vertex(i)->info().o_cells;
   } else {
     c->info().flags &= static_cast<std::uint8_t>(~kInO);
     --o_cells_;
     ++stats_.cells_removed_from_o;
     shrunk_.push_back(c);
+    for (int i = 0; i < 4; ++i) --c->vertex(i)->info().o_cells;
   }
   for (int i = 0; i < 4; ++i) {
     UpdateBoundaryFacet(c, i);
@@ -96,8 +98,10 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
     if (adding ? CanJoin(c) : CanLeave(c)) group.push_back(c);
   }
   if (group.empty()) return false;
+  ++stats_.group_attempts;
   for (const Cell& c : group) c->info().flags ^= kInO;
-  std::vector<Vertex> to_check;
+  // v first: it is in every changed cell, so it is the likeliest to fail.
+  std::vector<Vertex> to_check{v};
   for (const Cell& c : group) {
     for (int i = 0; i < 4; ++i) {
       const Vertex w = c->vertex(i);
@@ -113,6 +117,7 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
   }
   for (const Cell& c : group) c->info().flags ^= kInO;
   if (!ok) return false;
+  ++stats_.group_successes;
   for (const Cell& c : group) SetO(c, adding);
   changed->insert(changed->end(), group.begin(), group.end());
   return true;
@@ -215,7 +220,8 @@ void Carver::Impl::VertexRingRegion(const std::vector<Cell>& seed, int rings, st
   }
 }
 
-// Removes cells of the region (cells whose stamp is `in_region`) from O with
+// Removes cells of the region E (cells whose stamp is `in_region` or with a
+// vertex whose stamp is `in_region`) from O with
 // manifold-preserving steps until no cell of `targets` is in O or nothing
 // more can be removed. Peels outward from the targets, so cells far from
 // them stay in O when the targets come free early.
@@ -230,8 +236,15 @@ void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targ
   if (remaining == 0) return;
   std::priority_queue<QueueEntry, std::vector<QueueEntry>, ShrinkOrder> queue;
   std::unordered_set<std::uint64_t> expanded;
+  auto in_e = [&](Cell c) {
+    if (c->info().stamp == in_region) return true;
+    for (int i = 0; i < 4; ++i) {
+      if (c->vertex(i)->info().stamp == in_region) return true;
+    }
+    return false;
+  };
   auto push = [&](Cell c) {
-    if (c->info().stamp == in_region && CanLeave(c)) {
+    if (CanLeave(c) && in_e(c)) {
       queue.push({Vote(c), c->info().id, c});
     }
   };

@@ -1,6 +1,7 @@
 // Tunables of the carving back-end (core/carving/carver.h).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -26,6 +27,10 @@ struct CarverOptions {
   // Viewing rays longer than this are not used; a point with no usable ray
   // is rejected (m).
   double max_ray_length_m = 40.0;
+  // Rays used per point: 0 = one per view; else this many views spread over
+  // the point's track, both ends included (consecutive frames of a track are
+  // centimetres to a metre apart and carve nearly the same cells).
+  std::size_t max_rays_per_point = 0;
 
   // Shrinking before insertion: region E = conflict zone D plus this many
   // vertex rings; each retry of a deferred point adds one ring, up to

@@ -149,6 +149,13 @@ void Carver::Impl::RemoveRetiredVertices(const std::vector<Vertex>& candidates,
     } else {
       steiner_keys_.erase(v->info().key);
     }
+    // The cells around v go; the filler cells replacing them are not in O.
+    around.clear();
+    dt_.incident_cells(v, std::back_inserter(around));
+    for (const Cell& c : around) {
+      if (!InO(c)) continue;
+      for (int i = 0; i < 4; ++i) --c->vertex(i)->info().o_cells;
+    }
     fresh.clear();
     dt_.remove_and_give_new_cells(v, std::back_inserter(fresh));
     for (const Cell& c : fresh) {

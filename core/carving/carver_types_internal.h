@@ -52,6 +52,10 @@ struct VertexInfo {
   std::uint64_t key = 0;         // point id, or packed Steiner grid index
   std::uint32_t slot = kNoSlot;  // point slot (points only)
   VertexKind kind = VertexKind::kUnset;
+  // Incident cells flagged kInO (retired ones included): makes "does v touch
+  // O" constant time in the single-cell test.
+  std::uint32_t o_cells = 0;
+  std::uint32_t stamp = 0;    // scratch marker (shrink regions)
   bool doomed = false;        // about to be removed (retirement)
   bool near_retired = false;  // incident to a retired cell: its cells are locked
 };

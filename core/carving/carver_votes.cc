@@ -203,26 +203,39 @@ AffectedRays Carver::Impl::UntraceAround(const std::vector<Cell>& destroyed) {
     c->info().stamp2 = doomed;
     doomed_cells.push_back(c);
   }
+  // Group the touches by ray with per-ray linked lists (no sort): rays in
+  // the order first met, which is deterministic.
+  constexpr std::uint32_t kEnd = carving_internal::kNoSlot;
   std::vector<RayTouch> touches;
+  std::vector<std::uint32_t> next_touch;
+  std::vector<std::uint32_t> order;
+  const std::uint32_t group_stamp = NewStamp();
   for (const Cell& c : doomed_cells) {
     for (std::uint64_t e : c->info().rays) {
       if (!RayEntryLive(e)) continue;
+      const auto slot = static_cast<std::uint32_t>(e >> 32);
+      RayRecord& ray = rays_[slot];
+      if (ray.group_stamp != group_stamp) {
+        ray.group_stamp = group_stamp;
+        ray.group_head = kEnd;
+        order.push_back(slot);
+      }
       const int code = static_cast<int>((e >> kEntryCodeShift) & 0x3F);
-      touches.push_back({static_cast<std::uint32_t>(e >> 32), c, (code >> 3) - 1, (code & 7) - 1});
+      next_touch.push_back(ray.group_head);
+      ray.group_head = static_cast<std::uint32_t>(touches.size());
+      touches.push_back({slot, c, (code >> 3) - 1, (code & 7) - 1});
     }
   }
-  if (touches.empty()) return out;
-  // Deterministic order (slots and ids are allocated deterministically).
-  std::stable_sort(touches.begin(), touches.end(),
-                   [](const RayTouch& a, const RayTouch& b) { return a.ray < b.ray; });
-  for (std::size_t k = 0; k < touches.size();) {
-    std::size_t n = k + 1;
-    while (n < touches.size() && touches[n].ray == touches[k].ray) ++n;
-    if (!PlanLocalRetrace(&touches[k], n - k, doomed, &out.local)) {
-      UntraceRay(touches[k].ray);
-      out.full.push_back(touches[k].ray);
+  std::vector<RayTouch> group;
+  for (std::uint32_t slot : order) {
+    group.clear();
+    for (std::uint32_t k = rays_[slot].group_head; k != kEnd; k = next_touch[k]) {
+      group.push_back(touches[k]);
     }
-    k = n;
+    if (!PlanLocalRetrace(group.data(), group.size(), doomed, &out.local)) {
+      UntraceRay(slot);
+      out.full.push_back(slot);
+    }
   }
   return out;
 }
@@ -235,6 +248,10 @@ AffectedRays Carver::Impl::UntraceAround(const std::vector<Cell>& destroyed) {
 // ray entirely.
 bool Carver::Impl::PlanLocalRetrace(const RayTouch* touches, std::size_t count,
                                     std::uint32_t doomed_stamp, std::vector<LocalRetrace>* plans) {
+  // Every step of the ray on a destroyed cell is a touch, so the path's
+  // neighbour across a step's entry or exit facet is a touch exactly when it
+  // is destroyed.
+  auto doomed = [&](const Cell& cell) { return cell->info().stamp2 == doomed_stamp; };
   auto find = [&](const Cell& cell) -> std::ptrdiff_t {
     for (std::size_t k = 0; k < count; ++k) {
       if (touches[k].cell == cell) return static_cast<std::ptrdiff_t>(k);
@@ -247,7 +264,7 @@ bool Carver::Impl::PlanLocalRetrace(const RayTouch* touches, std::size_t count,
   const std::size_t first_plan = plans->size();
   for (std::size_t k = 0; k < count; ++k) {
     const RayTouch& head = touches[k];
-    if (head.entry >= 0 && find(head.cell->neighbor(head.entry)) >= 0) continue;  // not a run start
+    if (head.entry >= 0 && doomed(head.cell->neighbor(head.entry))) continue;  // not a run start
     LocalRetrace plan;
     plan.ray = head.ray;
     if (head.entry < 0) {
@@ -270,11 +287,13 @@ bool Carver::Impl::PlanLocalRetrace(const RayTouch* touches, std::size_t count,
                      static_cast<std::int8_t>(step.exit)});
       if (step.exit < 0) break;
       const Cell next = step.cell->neighbor(step.exit);
-      at = find(next);
-      if (at < 0) {
+      if (!doomed(next)) {
         plan.stop = next;
         plan.stop_entry = next->index(step.cell);
+        break;
       }
+      at = find(next);
+      if (at < 0) break;  // caught below: the runs do not cover the touches
     }
     plans->push_back(plan);
     all_runs.insert(all_runs.end(), run.begin(), run.end());

@@ -17,7 +17,17 @@ bool SingleCellTest(const Dt& dt, Cell c, bool adding) {
     if (other(c->neighbor(i))) fi[f++] = i;
   }
   static thread_local std::vector<Cell> cells;
+  // Touching O is a counter look-up. Touching the outside of O usually shows
+  // in the first cells probed around v on a boundary; only a vertex whose
+  // probed cells are all in O needs the full enumeration.
   auto vertex_touches = [&](Vertex v) {
+    if (adding) return v->info().o_cells > 0;
+    const Cell first = v->cell();
+    if (!InO(first)) return true;
+    const int iv = first->index(v);
+    for (int j = 0; j < 4; ++j) {
+      if (j != iv && !InO(first->neighbor(j))) return true;
+    }
     cells.clear();
     dt.incident_cells(v, std::back_inserter(cells));
     return std::any_of(cells.begin(), cells.end(), other);
@@ -38,6 +48,14 @@ bool SingleCellTest(const Dt& dt, Cell c, bool adding) {
     return true;
   }
   return true;
+}
+
+void RecountIncidentO(const Dt& dt) {
+  for (auto v = dt.all_vertices_begin(); v != dt.all_vertices_end(); ++v) v->info().o_cells = 0;
+  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
+    if (!InO(c)) continue;
+    for (int i = 0; i < 4; ++i) ++c->vertex(i)->info().o_cells;
+  }
 }
 
 // v is regular when its link in the boundary of O is empty or one cycle.

@@ -72,6 +72,7 @@ void MarkO(Scene& scene) {
     }
     c->info().flags = in ? kInO : 0;
   }
+  RecountIncidentO(scene.dt);
 }
 
 void BM_SingleCellTest(benchmark::State& state) {

@@ -3,7 +3,7 @@
 //
 //   edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]
 //       [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]
-//       [--export FILE] [--rate HZ] [--views MIN-MAX]
+//       [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N]
 // Prints one line per report interval (distance, RSS, live sizes) and a
 // final summary: per-stage mean / p99 ms, ray-walk throughput, artifacts.
 #include <sys/resource.h>
@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
   int ich = 1;
   double threshold = -1.0;
   int retire = 1;
+  int max_rays = 0;
   int artifacts_every = 0;
   int report_every = 100;
   std::string export_path;
@@ -101,6 +102,8 @@ int main(int argc, char** argv) {
       report_every = std::atoi(value);
     else if (key == "--export")
       export_path = value;
+    else if (key == "--max-rays")
+      max_rays = std::atoi(value);
     else if (key == "--rate")
       rate_hz = std::atof(value);
     else if (key == "--views") {
@@ -114,6 +117,7 @@ int main(int argc, char** argv) {
   options.inverse_cone_enabled = ich != 0;
   if (threshold > 0.0) options.free_vote_threshold = threshold;
   options.retirement_enabled = retire != 0;
+  options.max_rays_per_point = static_cast<std::size_t>(std::max(max_rays, 0));
   edgecarve::SyntheticDriveOptions drive_options;
   drive_options.points_per_keyframe = points;
   drive_options.keyframe_rate_hz = rate_hz;
@@ -199,6 +203,11 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(t.deferred_dropped),
       static_cast<unsigned long long>(t.walk_failures),
       static_cast<unsigned long long>(t.pending_points));
+  std::printf("several-at-once steps %llu tried, %llu kept; cells into O %llu, out of O %llu\n",
+              static_cast<unsigned long long>(t.group_attempts),
+              static_cast<unsigned long long>(t.group_successes),
+              static_cast<unsigned long long>(t.cells_added_to_o),
+              static_cast<unsigned long long>(t.cells_removed_from_o));
   std::printf("rays traced %llu retraced %llu untraced %llu; emitted %llu triangles\n",
               static_cast<unsigned long long>(t.rays_traced),
               static_cast<unsigned long long>(t.rays_retraced),

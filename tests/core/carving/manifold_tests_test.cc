@@ -55,6 +55,7 @@ TEST(ManifoldTests, ShortCircuitedTestMatchesFullClassification) {
       const bool in = CGAL::squared_distance(c->vertex(0)->point(), centre) < r2 || noise;
       c->info().flags = in ? kInO : 0;
     }
+    RecountIncidentO(dt);
     for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
       const bool adding = !InO(c);
       ASSERT_EQ(SingleCellTest(dt, c, adding), BruteForceSingleCell(dt, c, adding));
