@@ -3,7 +3,7 @@
 // far behind the vehicle, they are appended here as numbered binary PLY files
 // ("<dir>/chunk-000001.ply", written atomically) and dropped from memory.
 //
-// Threading: Append() from the core thread (O(1) under a mutex that is only
+// Threading: Append() from the back-end thread (O(1) under a mutex that is only
 // contended when a chunk is being recorded as written); WritePending() from
 // the snapshot thread, which does the disk I/O off the core; Chunks() from
 // any thread. A chunk that fails to write stays in memory and is retried.

@@ -1,6 +1,7 @@
 #include "daemon/pipeline.h"
 
 #include <algorithm>
+#include <exception>
 
 #include "core/common/error.h"
 #include "core/common/log.h"
@@ -10,28 +11,71 @@ namespace edgecarve {
 EdgecarvePipeline::EdgecarvePipeline(const FrontendOptions& frontend_options,
                                      const CarverOptions& carver_options,
                                      const PinholeIntrinsics& intrinsics, RetiredSurfaceSink* sink)
-    : frontend_(frontend_options, intrinsics), carver_(carver_options, sink) {}
+    : frontend_(frontend_options, intrinsics),
+      carver_(carver_options, sink),
+      mesh_(std::make_shared<const TriangleMesh>()),
+      backend_([this] { BackendLoop(); }) {}
 
-bool EdgecarvePipeline::RunBackend() {
-  MapUpdate update = std::move(pending_.front());
-  pending_.pop_front();
-  if (keep_points_) {
-    if (accepted_points_.scalars.empty()) accepted_points_.scalars.push_back({"reprojection_error_px", {}});
-    auto& errors = accepted_points_.scalars.front().second;
-    for (const MapPoint& point : update.points) {
-      accepted_points_.points.push_back(point.point_in_world);
-      errors.push_back(point.mean_reprojection_error_px);
+EdgecarvePipeline::~EdgecarvePipeline() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  work_ready_.notify_all();
+  backend_.join();
+}
+
+void EdgecarvePipeline::BackendLoop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    work_ready_.wait(lock, [this] { return stop_ || !waiting_.empty(); });
+    if (waiting_.empty()) return;  // stop_ with nothing left: Finish() drains first
+    MapUpdate update = std::move(waiting_.front());
+    waiting_.pop_front();
+    busy_ = true;
+    lock.unlock();
+
+    const TimestampNs start = MonotonicNowNs();
+    bool failed = false;
+    CarverStats stats;
+    auto mesh = std::make_shared<TriangleMesh>();
+    try {
+      stats = carver_.Update(update);
+      carver_.ExtractLiveMesh(mesh.get());
+    } catch (const InputError& e) {
+      failed = true;
+      EC_LOG(kWarning, "core") << "back-end rejected an update: " << e.what();
+    } catch (const std::exception& e) {  // e.g. bad_alloc: keep mapping with what is there
+      failed = true;
+      EC_LOG(kError, "core") << "back-end update failed: " << e.what();
     }
+    const DurationNs spent = MonotonicNowNs() - start;
+
+    lock.lock();
+    busy_ = false;
+    backend_time_ns_ += spent;
+    if (failed) {
+      ++backend_failures_;
+    } else {
+      last_stats_ = stats;
+      mesh_ = std::move(mesh);
+    }
+    work_done_.notify_all();
   }
-  try {
-    last_stats_ = carver_.Update(update);
-  } catch (const InputError& e) {
-    ++backend_failures_;
-    EC_LOG(kWarning, "core") << "back-end rejected an update: " << e.what();
-    return false;
-  }
-  mesh_dirty_ = true;
-  return true;
+}
+
+DurationNs EdgecarvePipeline::WaitForRoom(std::size_t max_waiting) {
+  const TimestampNs start = MonotonicNowNs();
+  std::unique_lock<std::mutex> lock(mutex_);
+  work_done_.wait(lock, [&] { return waiting_.size() <= max_waiting; });
+  return MonotonicNowNs() - start;
+}
+
+DurationNs EdgecarvePipeline::TakeBackendTime() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const DurationNs t = backend_time_ns_;
+  backend_time_ns_ = 0;
+  return t;
 }
 
 FrameWork EdgecarvePipeline::ProcessFrame(const Frame& frame, const Rigid3d& world_from_camera,
@@ -44,48 +88,70 @@ FrameWork EdgecarvePipeline::ProcessFrame(const Frame& frame, const Rigid3d& wor
     frontend_budget = static_cast<DurationNs>(static_cast<double>(budget_ns) * share);
   }
   FrontendResult result = frontend_.ProcessFrame(frame, world_from_camera, frontend_budget);
-  const TimestampNs frontend_end = MonotonicNowNs();
-  work.frontend_ns = frontend_end - start;
+  work.frontend_ns = MonotonicNowNs() - start;
+  const std::size_t max_waiting =
+      budget_ns > 0 ? static_cast<std::size_t>(degrade_level) + 1 : kLosslessQueue;
   if (result.update) {
     work.keyframe = true;
     work.new_points = result.update->points.size();
-    pending_.push_back(std::move(*result.update));
+    if (keep_points_) {
+      if (accepted_points_.scalars.empty()) {
+        accepted_points_.scalars.push_back({"reprojection_error_px", {}});
+      }
+      auto& errors = accepted_points_.scalars.front().second;
+      for (const MapPoint& point : result.update->points) {
+        accepted_points_.points.push_back(point.point_in_world);
+        errors.push_back(point.mean_reprojection_error_px);
+      }
+    }
+    // Room for this update first: the core waits rather than let the queue grow.
+    work.backend_wait_ns = WaitForRoom(max_waiting - 1);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      waiting_.push_back(std::move(*result.update));
+      work.deferred_updates = waiting_.size();
+    }
+    work_ready_.notify_one();
+  } else {
+    std::lock_guard<std::mutex> lock(mutex_);
+    work.deferred_updates = waiting_.size();
   }
-  const std::size_t may_defer = budget_ns > 0 ? static_cast<std::size_t>(degrade_level) : 0;
-  while (!pending_.empty()) {
-    const bool over = budget_ns > 0 && MonotonicNowNs() - start >= budget_ns;
-    if (over && pending_.size() <= may_defer) break;  // a later frame takes it
-    RunBackend();
-  }
-  work.backend_ns = MonotonicNowNs() - frontend_end;
-  work.deferred_updates = pending_.size();
+  work.backend_ns = TakeBackendTime();
   return work;
 }
 
 void EdgecarvePipeline::Finish() {
   MapUpdate rest = frontend_.Finish();
-  if (!rest.cameras.empty() || !rest.points.empty()) pending_.push_back(std::move(rest));
-  while (!pending_.empty()) RunBackend();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!rest.cameras.empty() || !rest.points.empty()) waiting_.push_back(std::move(rest));
+  }
+  work_ready_.notify_one();
+  std::unique_lock<std::mutex> lock(mutex_);
+  work_done_.wait(lock, [this] { return waiting_.empty() && !busy_; });
 }
 
 std::shared_ptr<const TriangleMesh> EdgecarvePipeline::LiveMesh() {
-  if (mesh_dirty_ || !mesh_cache_) {
-    auto mesh = std::make_shared<TriangleMesh>();
-    carver_.ExtractLiveMesh(mesh.get());
-    mesh_cache_ = std::move(mesh);
-    mesh_dirty_ = false;
-  }
-  return mesh_cache_;
+  std::lock_guard<std::mutex> lock(mutex_);
+  return mesh_;
 }
 
 MapCounts EdgecarvePipeline::Counts() const {
   MapCounts counts;
-  counts.points = last_stats_.vertices;
-  counts.cells = last_stats_.cells;
-  counts.live_triangles = mesh_cache_ ? mesh_cache_->triangles.size() : 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    counts.points = last_stats_.vertices;
+    counts.cells = last_stats_.cells;
+    counts.live_triangles = mesh_->triangles.size();
+  }
   counts.active_tracks = static_cast<std::uint64_t>(frontend_.ActiveTracks());
   counts.points_total = static_cast<std::uint64_t>(frontend_.Totals().accepted);
   return counts;
+}
+
+std::uint64_t EdgecarvePipeline::BackendFailures() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return backend_failures_;
 }
 
 }  // namespace edgecarve

@@ -1,19 +1,28 @@
 // The production MapBuilder: the edge-point front-end feeding the carving
 // back-end, with the daemon's budget policy on top.
 //
+// The back-end runs on its own thread, so on a 2-core vehicle computer the
+// carving of one keyframe overlaps the tracking of the next frames.
+//
 // Budget policy (per frame, budget_ns > 0; docs/DAEMON.md "Budget"):
 //  - the front-end gets budget * (1 - 0.15 * level), at least 40%; under
 //    its budget it tracks fewer points and starts fewer new edge-points;
-//  - the back-end runs the keyframe updates that fit the time left; at
-//    degradation level L up to L updates may wait for a later, cheaper
-//    frame (rays and growing deferred, never dropped);
-//  - level 0 never defers; budget_ns <= 0 (lossless) runs everything at once.
-// Retired surface goes to the sink given at construction.
-// Threading: the core thread makes every call.
+//  - keyframe updates wait for the back-end in a queue; at degradation
+//    level L up to L + 1 may wait (rays and growing deferred, never
+//    dropped); a further update makes the core thread wait for room, which
+//    shows as an overrun and raises the level;
+//  - budget_ns <= 0 (lossless): up to kLosslessQueue updates wait.
+// Retired surface goes to the sink given at construction, from the back-end
+// thread (ChunkStore::Append is thread-safe).
+// Threading: the core thread makes every call; the carver and the sink are
+// used only by the back-end thread; everything they share is under mutex_.
 #pragma once
 
+#include <condition_variable>
 #include <deque>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include "core/carving/carver.h"
 #include "core/common/camera.h"
@@ -28,6 +37,9 @@ class EdgecarvePipeline final : public MapBuilder {
   // Throws std::invalid_argument for invalid options or intrinsics.
   EdgecarvePipeline(const FrontendOptions& frontend_options, const CarverOptions& carver_options,
                     const PinholeIntrinsics& intrinsics, RetiredSurfaceSink* sink);
+  ~EdgecarvePipeline() override;
+  EdgecarvePipeline(const EdgecarvePipeline&) = delete;
+  EdgecarvePipeline& operator=(const EdgecarvePipeline&) = delete;
 
   FrameWork ProcessFrame(const Frame& frame, const Rigid3d& world_from_camera, DurationNs budget_ns,
                          int degrade_level) override;
@@ -35,7 +47,7 @@ class EdgecarvePipeline final : public MapBuilder {
   std::shared_ptr<const TriangleMesh> LiveMesh() override;
   MapCounts Counts() const override;
 
-  std::uint64_t BackendFailures() const { return backend_failures_; }
+  std::uint64_t BackendFailures() const;
 
   // Keeps every accepted point (position and mean reprojection error) for
   // AcceptedPoints(); off by default because it grows with the drive.
@@ -43,18 +55,30 @@ class EdgecarvePipeline final : public MapBuilder {
   const PlyPointCloud& AcceptedPoints() const { return accepted_points_; }
 
  private:
-  // Runs one pending update; false when the back-end rejected it.
-  bool RunBackend();
+  static constexpr std::size_t kLosslessQueue = 2;
+
+  void BackendLoop();
+  // Blocks until at most `max_waiting` updates wait; returns the time waited.
+  DurationNs WaitForRoom(std::size_t max_waiting);
+  // Back-end time spent since the last call (updates and mesh extraction).
+  DurationNs TakeBackendTime();
 
   EdgePointFrontend frontend_;
-  Carver carver_;
-  std::deque<MapUpdate> pending_;
-  std::shared_ptr<const TriangleMesh> mesh_cache_;
-  bool mesh_dirty_ = true;
+  Carver carver_;  // back-end thread only
+  bool keep_points_ = false;
+  PlyPointCloud accepted_points_;  // core thread only
+
+  mutable std::mutex mutex_;
+  std::condition_variable work_ready_;  // an update was queued, or stop_
+  std::condition_variable work_done_;   // an update was finished
+  std::deque<MapUpdate> waiting_;
+  bool busy_ = false;  // the back-end is running an update
+  bool stop_ = false;
+  std::shared_ptr<const TriangleMesh> mesh_;
   CarverStats last_stats_;
   std::uint64_t backend_failures_ = 0;
-  bool keep_points_ = false;
-  PlyPointCloud accepted_points_;
+  DurationNs backend_time_ns_ = 0;  // since the last TakeBackendTime()
+  std::thread backend_;  // last: started once everything above exists
 };
 
 }  // namespace edgecarve
