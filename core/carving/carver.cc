@@ -93,7 +93,7 @@ CarverStats Carver::Impl::totals() const {
   t.cells = dt_.number_of_finite_cells();
   t.vertices = dt_.number_of_vertices();
   t.o_cells = o_cells_;
-  t.surface_triangles = boundary_.size();
+  t.surface_triangles = boundary_facets_;
   t.live_rays = live_rays_;
   t.pending_points = pending_.size();
   return t;
@@ -500,7 +500,7 @@ CarverStats Carver::Impl::Update(const MapUpdate& update) {
   out.cells = dt_.number_of_finite_cells();
   out.vertices = dt_.number_of_vertices();
   out.o_cells = o_cells_;
-  out.surface_triangles = boundary_.size();
+  out.surface_triangles = boundary_facets_;
   out.live_rays = live_rays_;
   out.pending_points = pending_.size();
   return out;

@@ -140,15 +140,23 @@ std::string Carver::Impl::CheckInvariants() const {
     }
   }
   if (o_count != o_cells_) problems << "O count " << o_cells_ << " vs " << o_count << "; ";
-  if (boundary.size() != boundary_.size()) {
-    problems << "boundary size " << boundary_.size() << " vs " << boundary.size() << "; ";
+  if (boundary.size() != boundary_facets_) {
+    problems << "boundary size " << boundary_facets_ << " vs " << boundary.size() << "; ";
   }
-  for (const auto& [key, facet] : boundary_) {
-    if (boundary.count(key) == 0) problems << "stale boundary facet " << key << "; ";
-    if (facet.first->info().id * 4 + static_cast<std::uint64_t>(facet.second) != key) {
-      problems << "boundary key mismatch; ";
+  std::uint64_t listed = 0;
+  for (std::size_t k = 0; k < boundary_cells_.size(); ++k) {
+    const Cell& c = boundary_cells_[k];
+    if (c->info().boundary_slot != k || c->info().boundary_mask == 0) {
+      problems << "boundary list slot mismatch; ";
+    }
+    for (int i = 0; i < 4; ++i) {
+      if (!(c->info().boundary_mask & (1U << i))) continue;
+      ++listed;
+      const std::uint64_t key = c->info().id * 4 + static_cast<std::uint64_t>(i);
+      if (boundary.count(key) == 0) problems << "stale boundary facet " << key << "; ";
     }
   }
+  if (listed != boundary_facets_) problems << "boundary facet count mismatch; ";
   return problems.str();
 }
 

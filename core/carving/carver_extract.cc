@@ -108,14 +108,22 @@ void Carver::Impl::BuildMesh(const std::vector<std::array<Vertex, 3>>& triangles
 }
 
 void Carver::Impl::ExtractLiveMesh(TriangleMesh* mesh) const {
-  std::vector<std::uint64_t> keys;
-  keys.reserve(boundary_.size());
-  for (const auto& [key, facet] : boundary_) keys.push_back(key);
-  std::sort(keys.begin(), keys.end());
-  std::vector<std::array<Vertex, 3>> triangles(keys.size());
-  for (std::size_t k = 0; k < keys.size(); ++k) {
-    const auto& facet = boundary_.at(keys[k]);
-    FacetTriangle(facet.first, facet.second, &triangles[k]);
+  // Ordered by (cell id, facet): the output does not depend on the order
+  // the boundary list happens to be in.
+  std::vector<std::pair<std::uint64_t, Cell>> facets;
+  facets.reserve(boundary_facets_);
+  for (const Cell& c : boundary_cells_) {
+    for (int i = 0; i < 4; ++i) {
+      if (c->info().boundary_mask & (1U << i)) {
+        facets.emplace_back(c->info().id * 4 + static_cast<std::uint64_t>(i), c);
+      }
+    }
+  }
+  std::sort(facets.begin(), facets.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::array<Vertex, 3>> triangles(facets.size());
+  for (std::size_t k = 0; k < facets.size(); ++k) {
+    FacetTriangle(facets[k].second, static_cast<int>(facets[k].first & 3), &triangles[k]);
   }
   BuildMesh(triangles, mesh);
 }

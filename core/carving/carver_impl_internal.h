@@ -147,6 +147,7 @@ class Carver::Impl {
   // The cell's vote: w1 per traversal plus the Inverse Cone spreading of the
   // rays crossing its neighbours, from the counts of its 2-ring.
   std::int64_t Vote(Cell cell) const;
+  std::int64_t CachedVote(Cell cell) const;  // Vote() memoised for the current pass
   void MarkDirty(Cell cell);
   void MarkSpreadDirty(Cell c, int entry, int exit);
   void CompactRayList(Cell cell);
@@ -232,9 +233,11 @@ class Carver::Impl {
 
   std::unordered_set<std::uint64_t> steiner_keys_;
   std::vector<Candidate> pending_steiner_;
-  // Live surface: (O cell id * 4 + facet) -> O cell, facet between it and a
-  // non-O cell, neither retired.
-  std::unordered_map<std::uint64_t, std::pair<Cell, int>> boundary_;
+  // Live surface: the O cells owning a facet between them and a non-O cell,
+  // neither retired (facets in each cell's boundary_mask).
+  std::vector<Cell> boundary_cells_;
+  std::uint64_t boundary_facets_ = 0;
+  std::uint32_t vote_epoch_ = 0;  // bumped at the start of every grow and shrink pass
   std::uint64_t o_cells_ = 0;
   std::unordered_map<std::uint64_t, std::vector<Vertex>> buckets_;
   Eigen::Vector3d newest_camera_ = Eigen::Vector3d::Zero();

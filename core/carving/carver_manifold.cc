@@ -38,7 +38,7 @@ bool Carver::Impl::CanJoin(Cell c) const {
   const carving_internal::CellInfo& info = c->info();
   if (info.flags & (kInO | kLocked | kRetired)) return false;
   if (options_.require_traversal && info.traversals == 0) return false;
-  return w1_ * info.traversals >= threshold_ || Vote(c) >= threshold_;
+  return w1_ * info.traversals >= threshold_ || CachedVote(c) >= threshold_;
 }
 
 bool Carver::Impl::CanLeave(Cell c) const {
@@ -56,15 +56,28 @@ bool Carver::Impl::IsRegular(Vertex v) const { return carving_internal::IsRegula
 
 void Carver::Impl::UpdateBoundaryFacet(Cell c, int i) {
   if (dt_.is_infinite(c)) return;
-  const std::uint64_t key = c->info().id * 4 + static_cast<std::uint64_t>(i);
+  carving_internal::CellInfo& info = c->info();
   const Cell n = c->neighbor(i);
-  const bool on =
-      InO(c) && !InO(n) && !(c->info().flags & kRetired) && !(n->info().flags & kRetired);
+  const bool on = InO(c) && !InO(n) && !(info.flags & kRetired) && !(n->info().flags & kRetired);
+  const auto bit = static_cast<std::uint8_t>(1U << i);
+  if (on == ((info.boundary_mask & bit) != 0)) return;
   if (on) {
-    boundary_[key] = {c, i};
-  } else {
-    boundary_.erase(key);
+    if (info.boundary_mask == 0) {
+      info.boundary_slot = static_cast<std::uint32_t>(boundary_cells_.size());
+      boundary_cells_.push_back(c);
+    }
+    info.boundary_mask |= bit;
+    ++boundary_facets_;
+    return;
   }
+  info.boundary_mask &= static_cast<std::uint8_t>(~bit);
+  --boundary_facets_;
+  if (info.boundary_mask != 0) return;
+  const Cell moved = boundary_cells_.back();
+  boundary_cells_[info.boundary_slot] = moved;
+  moved->info().boundary_slot = info.boundary_slot;
+  boundary_cells_.pop_back();
+  info.boundary_slot = carving_internal::kNoSlot;
 }
 
 void Carver::Impl::SetO(Cell c, bool in_o) {
@@ -124,9 +137,10 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
 }
 
 void Carver::Impl::Grow() {
+  ++vote_epoch_;
   std::priority_queue<QueueEntry, std::vector<QueueEntry>, GrowOrder> queue;
   auto push = [&](Cell c) {
-    if (CanJoin(c)) queue.push({Vote(c), c->info().id, c});
+    if (CanJoin(c)) queue.push({CachedVote(c), c->info().id, c});
   };
   auto has_o_neighbour = [](Cell c) {
     for (int i = 0; i < 4; ++i) {
@@ -226,6 +240,7 @@ void Carver::Impl::VertexRingRegion(const std::vector<Cell>& seed, int rings, st
 // more can be removed. Peels outward from the targets, so cells far from
 // them stay in O when the targets come free early.
 void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targets) {
+  ++vote_epoch_;
   const std::uint32_t target_mark = NewStamp();
   std::int64_t remaining = 0;
   for (const Cell& t : targets) {
@@ -245,7 +260,7 @@ void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targ
   };
   auto push = [&](Cell c) {
     if (CanLeave(c) && in_e(c)) {
-      queue.push({Vote(c), c->info().id, c});
+      queue.push({CachedVote(c), c->info().id, c});
     }
   };
   auto remove = [&](Cell c) {

@@ -29,8 +29,10 @@ struct CarverOptions {
   double max_ray_length_m = 40.0;
   // Rays used per point: 0 = one per view; else this many views spread over
   // the point's track, both ends included (consecutive frames of a track are
-  // centimetres to a metre apart and carve nearly the same cells).
-  std::size_t max_rays_per_point = 0;
+  // centimetres to a metre apart and carve nearly the same cells). On the
+  // KITTI sample 3 gives a better F-score than all views (0.687 vs 0.671) at
+  // 10% less back-end time (docs/CARVING.md).
+  std::size_t max_rays_per_point = 3;
 
   // Shrinking before insertion: region E = conflict zone D plus this many
   // vertex rings; each retry of a deferred point adds one ring, up to

@@ -40,6 +40,14 @@ struct CellInfo {
   std::uint32_t stamp = 0;        // scratch marker for de-duplicated local sets
   std::uint32_t stamp2 = 0;       // second scratch marker (nested sets)
   std::uint32_t dirty_stamp = 0;  // update in which the cell was last traversed
+  // Vote() memo, valid while vote_epoch equals the carver's (within one grow
+  // or shrink pass, where no count changes).
+  std::int64_t vote_cache = 0;
+  std::uint32_t vote_epoch = 0;
+  // Live surface: bit i set when facet i is a boundary facet of O owned by
+  // this O cell; boundary_slot is its index in the carver's boundary list.
+  std::uint32_t boundary_slot = kNoSlot;
+  std::uint8_t boundary_mask = 0;
   std::uint8_t flags = 0;
   // (ray slot << 32 | ray generation) of rays that traversed this cell;
   // entries whose generation no longer matches are stale and compacted lazily.

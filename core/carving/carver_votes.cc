@@ -108,6 +108,15 @@ std::int64_t Carver::Impl::Vote(Cell x) const {
   return vote;
 }
 
+std::int64_t Carver::Impl::CachedVote(Cell x) const {
+  carving_internal::CellInfo& info = x->info();
+  if (info.vote_epoch != vote_epoch_) {
+    info.vote_cache = Vote(x);
+    info.vote_epoch = vote_epoch_;
+  }
+  return info.vote_cache;
+}
+
 void Carver::Impl::ApplyPath(const std::vector<WalkStep>& path, int sign, std::uint64_t ray_entry) {
   const bool spread = w2_ != 0 || w3_ != 0;
   for (const WalkStep& step : path) {

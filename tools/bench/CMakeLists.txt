@@ -1,6 +1,6 @@
 # Benchmark programs (performance is measured here, never in timed tests).
 edgecarve_add_executable(NAME edgecarve-frontend-bench SRCS frontend_bench.cc
-  LINK edgecarve_frontend edgecarve_eval edgecarve_mesh edgecarve_replay edgecarve_common
+  LINK edgecarve_frontend edgecarve_carving edgecarve_eval edgecarve_mesh edgecarve_replay edgecarve_common
        opencv_core)
 edgecarve_add_executable(NAME edgecarve-carving-drive SRCS carving_drive.cc
   LINK edgecarve_carving)

@@ -3,7 +3,10 @@
 //
 //   edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]
 //       [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]
-//       [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N]
+//       [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]
+// --input replays a map-input export (core/carving/map_export.h), e.g. the
+// KITTI sample's from edgecarve-frontend-bench --export-map, instead of the
+// synthetic drive; --keyframes then caps the number of updates.
 // Prints one line per report interval (distance, RSS, live sizes) and a
 // final summary: per-stage mean / p99 ms, ray-walk throughput, artifacts.
 #include <sys/resource.h>
@@ -76,7 +79,8 @@ int main(int argc, char** argv) {
   int ich = 1;
   double threshold = -1.0;
   int retire = 1;
-  int max_rays = 0;
+  int max_rays = -1;  // -1: the library default
+  std::string input_path;  // replay exported back-end input instead of the synthetic drive
   int artifacts_every = 0;
   int report_every = 100;
   std::string export_path;
@@ -102,6 +106,8 @@ int main(int argc, char** argv) {
       report_every = std::atoi(value);
     else if (key == "--export")
       export_path = value;
+    else if (key == "--input")
+      input_path = value;
     else if (key == "--max-rays")
       max_rays = std::atoi(value);
     else if (key == "--rate")
@@ -117,7 +123,7 @@ int main(int argc, char** argv) {
   options.inverse_cone_enabled = ich != 0;
   if (threshold > 0.0) options.free_vote_threshold = threshold;
   options.retirement_enabled = retire != 0;
-  options.max_rays_per_point = static_cast<std::size_t>(std::max(max_rays, 0));
+  if (max_rays >= 0) options.max_rays_per_point = static_cast<std::size_t>(max_rays);
   edgecarve::SyntheticDriveOptions drive_options;
   drive_options.points_per_keyframe = points;
   drive_options.keyframe_rate_hz = rate_hz;
@@ -126,6 +132,21 @@ int main(int argc, char** argv) {
   CountingSink sink;
   edgecarve::Carver carver(options, &sink);
   edgecarve::SyntheticDrive drive(drive_options);
+  std::vector<edgecarve::MapUpdate> recorded;
+  if (!input_path.empty()) {
+    std::ifstream in(input_path);
+    if (!in) {
+      std::fprintf(stderr, "cannot read %s\n", input_path.c_str());
+      return 2;
+    }
+    try {
+      recorded = edgecarve::ReadMapInput(in, input_path);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    }
+    keyframes = std::min<int>(keyframes, static_cast<int>(recorded.size()));
+  }
   std::ofstream export_file;
   if (!export_path.empty()) {
     export_file.open(export_path);
@@ -138,7 +159,8 @@ int main(int argc, char** argv) {
   int artifact_samples = 0;
   std::printf("# km rss_mb peak_mb cells vertices o_cells live_tris live_rays sink_tris\n");
   for (int k = 0; k < keyframes; ++k) {
-    const edgecarve::MapUpdate update = drive.Next();
+    const edgecarve::MapUpdate update =
+        recorded.empty() ? drive.Next() : std::move(recorded[static_cast<std::size_t>(k)]);
     if (export_file.is_open()) edgecarve::WriteMapUpdate(update, export_file);
     const double cpu0 = ThreadCpuMs();
     const edgecarve::CarverStats s = carver.Update(update);

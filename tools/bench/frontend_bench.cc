@@ -15,7 +15,7 @@
 //       [--klt-window N] [--klt-levels N] [--klt-predicted-levels N] [--klt-iterations N]
 //       [--fb] [--precision]
 //       [--max-sigma M] [--along-edge F] [--edge-epipolar-deg A] [--canny-high T]
-//       [--gt-mesh PLY] [--lidar]
+//       [--gt-mesh PLY] [--lidar] [--export-map FILE]
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
@@ -23,12 +23,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/carving/map_export.h"
 #include "core/common/error.h"
 #include "core/frontend/edge_point_frontend.h"
 #include "core/mesh/ply.h"
@@ -49,6 +51,7 @@ struct Args {
   double budget_ms = 0.0;
   std::string gt_mesh;  // score against this mesh (PLY)
   bool lidar = false;   // score against the drive's Velodyne scans
+  std::string export_map;  // write the last run's back-end input here (core/carving/map_export.h)
 };
 
 [[noreturn]] void Usage(const char* why) {
@@ -58,7 +61,7 @@ struct Args {
                "[--budget-ms X] [--klt-window N] [--klt-levels N] [--klt-predicted-levels N] "
                "[--klt-iterations N] [--fb] "
                "[--precision] [--max-sigma M] [--along-edge F] [--edge-epipolar-deg A] "
-               "[--canny-high T] [--gt-mesh PLY] [--lidar]\n",
+               "[--canny-high T] [--gt-mesh PLY] [--lidar] [--export-map FILE]\n",
                why);
   std::exit(2);
 }
@@ -116,6 +119,8 @@ Args Parse(int argc, char** argv) {
       args.options.estimation.along_edge_sigma_factor = std::stod(value());
     } else if (key == "--gt-mesh") {
       args.gt_mesh = value();
+    } else if (key == "--export-map") {
+      args.export_map = value();
     } else if (key == "--lidar") {
       args.lidar = true;
     } else if (key == "--precision") {
@@ -240,7 +245,14 @@ int Run(const Args& args) {
     std::size_t points = 0;
     double reprojection = 0.0;
     last_run = Scored();
+    std::ofstream map_out;
+    if (!args.export_map.empty() && r == args.repeat - 1) {
+      map_out.open(args.export_map);
+      if (!map_out) Usage(("cannot write " + args.export_map).c_str());
+      edgecarve::WriteMapInputHeader(map_out);
+    }
     auto take = [&](const edgecarve::MapUpdate& update) {
+      if (map_out.is_open()) edgecarve::WriteMapUpdate(update, map_out);
       for (const auto& p : update.points) reprojection += p.mean_reprojection_error_px;
       points += update.points.size();
       if (args.lidar || !args.gt_mesh.empty()) {
