@@ -194,8 +194,14 @@ int main(int argc, char** argv) {
     }
   }
   const edgecarve::CarverStats t = carver.totals();
-  std::printf("keyframes %d points/kf %d views %d-%d rate %.1f Hz ich %d threshold %.2f\n",
-              keyframes, points, min_views, max_views, rate_hz, ich, options.free_vote_threshold);
+  if (input_path.empty()) {
+    std::printf("keyframes %d points/kf %d views %d-%d rate %.1f Hz", keyframes, points, min_views,
+                max_views, rate_hz);
+  } else {
+    std::printf("input %s: %d updates", input_path.c_str(), keyframes);
+  }
+  std::printf(" ich %d threshold %.2f rays/point %zu\n", ich, options.free_vote_threshold,
+              options.max_rays_per_point);
   auto row = [](const char* name, const std::vector<double>& v) {
     std::printf("%-8s mean %7.2f ms  p50 %7.2f  p99 %7.2f  max %7.2f\n", name, Mean(v),
                 Percentile(v, 0.5), Percentile(v, 0.99), *std::max_element(v.begin(), v.end()));
