@@ -42,6 +42,8 @@ surface of a generated drive).
   --voxel M            ground-truth voxel size, metres (default 0.1; 0 = none)
   --threshold M        F-score distance threshold, metres (default 0.5)
   --density N          mesh samples per square metre (default 100)
+  --min-in-view F      refuse a mesh when less than this share of its samples
+                       near the cameras is in view (default 0.01; 0 = never)
   --seed N             sampling seed (default 1)
   --threads N          worker threads (default 2)
   --artifact-margin M  free-space margin of the critical-artifact count, metres (default 1)
@@ -59,7 +61,7 @@ surface of a generated drive).
   --pixel M            metres per pixel of the top-down map (default 0.1)
 
 Exit status: 0 evaluated, 1 the mesh cannot be compared (empty, another frame
-convention, no overlap) or an input is unreadable, 2 usage error.
+convention, no overlap, almost nothing in view) or an input is unreadable, 2 usage error.
 )";
 
 struct Arguments {
@@ -124,6 +126,8 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
       ok = ParseValue(value, &args->gt_options.voxel_m);
     } else if (flag == "--threshold") {
       ok = ParseValue(value, &args->eval_options.fscore_threshold_m);
+    } else if (flag == "--min-in-view") {
+      ok = ParseValue(value, &args->eval_options.min_in_view_fraction);
     } else if (flag == "--density") {
       ok = ParseValue(value, &args->eval_options.mesh_samples_per_m2);
     } else if (flag == "--seed") {
@@ -218,6 +222,10 @@ int Run(const Arguments& args) {
   // and keeps the reverse direction to what the scans measured (their
   // vertical field of view leaves tall structures without ground truth).
   SurfaceSamples samples = SampleMeshInView(mesh, gt, args.eval_options);
+  if (const std::string why = CheckInView(samples, args.eval_options); !why.empty()) {
+    std::cerr << "edgecarve-eval: cannot evaluate " << args.mesh.string() << ": " << why << "\n";
+    return kExitRejected;
+  }
   std::vector<std::uint8_t> evidence;
   if (gt_mesh) {
     if (!args.no_artifacts) {

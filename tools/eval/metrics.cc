@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <sstream>
 
@@ -51,6 +52,9 @@ std::string EvalOptions::Check() const {
   if (max_mesh_samples == 0) return "max_mesh_samples must be > 0";
   if (num_threads < 1) return "num_threads must be >= 1";
   if (!(origin_tolerance_m >= 0.0)) return "origin_tolerance_m must be >= 0";
+  if (!(min_in_view_fraction >= 0.0 && min_in_view_fraction <= 1.0)) {
+    return "min_in_view_fraction must be in [0, 1]";
+  }
   return "";
 }
 
@@ -144,6 +148,25 @@ SurfaceSamples SampleMeshInView(const TriangleMesh& mesh, const GroundTruth& gt,
     view_samples.triangles.push_back(samples.triangles[k]);
   }
   return view_samples;
+}
+
+std::string CheckInView(const SurfaceSamples& view_samples, const EvalOptions& options) {
+  const std::size_t in_view = view_samples.points.size();
+  if (options.min_in_view_fraction <= 0.0) return "";
+  if (view_samples.drawn == 0) {
+    return "no part of the mesh lies within range of the evaluated cameras (another frame "
+           "convention, another drive, or other --frames?)";
+  }
+  const double fraction = static_cast<double>(in_view) / static_cast<double>(view_samples.drawn);
+  if (fraction >= options.min_in_view_fraction) return "";
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "only %zu of the %zu mesh samples near the cameras (%.2f %%) lie inside a camera "
+                "image within range, fewer than %.2f %%: the mesh is probably in another frame "
+                "(camera coordinates?) or of other frames (--min-in-view 0 evaluates it anyway)",
+                in_view, view_samples.drawn, 100.0 * fraction,
+                100.0 * options.min_in_view_fraction);
+  return text;
 }
 
 EvalResult Evaluate(const TriangleMesh& mesh, const GroundTruth& gt, const TriangleMesh* gt_mesh,

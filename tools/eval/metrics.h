@@ -30,6 +30,11 @@ struct EvalOptions {
   std::uint64_t seed = 1;                    // mesh sampling seed
   int num_threads = 2;
   double origin_tolerance_m = 1.0;  // largest accepted shift between mesh and drive origins, m
+  // Smallest accepted share of the mesh samples near the cameras that lie
+  // inside some camera image within range (CheckInView). A mesh built from
+  // the evaluated frames has most of its nearby surface in view; one in
+  // camera coordinates whose box happens to overlap has almost none.
+  double min_in_view_fraction = 0.01;
 
   std::string Check() const;
 };
@@ -71,6 +76,12 @@ struct EvalResult {
 std::string CheckComparable(const TriangleMesh& mesh, const PlyMetadata& metadata,
                             const GroundTruth& gt, const EvalOptions& options,
                             std::vector<std::string>* notes);
+
+// Empty when enough of the mesh near the cameras is in view
+// (options.min_in_view_fraction of the samples SampleMeshInView drew), else
+// why not: the bounding-box test of CheckComparable cannot see a mesh in
+// another frame whose box still overlaps the drive's.
+std::string CheckInView(const SurfaceSamples& view_samples, const EvalOptions& options);
 
 // Requires CheckComparable() to have passed and a non-empty ground truth.
 // gt_mesh, when given, is the exact surface for the reverse direction.

@@ -178,5 +178,25 @@ TEST(MapExport, RoundTripIsExact) {
   EXPECT_THROW(ReadMapInput(no_header, "memory"), InputError);
 }
 
+// Two points at one position in the same update (ids differ): both have the
+// same conflict zone, the second is found to be a duplicate at insertion,
+// and every count stays exact.
+TEST(Carver, SamePositionTwiceInOneUpdateIsOneVertex) {
+  Carver carver(SmallOptions());
+  SyntheticDrive drive(SmallDrive());
+  for (int k = 0; k < 6; ++k) carver.Update(drive.Next());
+  MapUpdate u = drive.Next();
+  ASSERT_FALSE(u.points.empty());
+  MapPoint twin = u.points.front();
+  twin.id = 1'000'000'000;
+  u.points.push_back(twin);
+  const CarverStats s = carver.Update(u);
+  EXPECT_GE(s.rejected_duplicate, 1U);
+  EXPECT_EQ(carver.CheckInvariants(), "");
+  TriangleMesh mesh;
+  carver.ExtractLiveMesh(&mesh);
+  EXPECT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold());
+}
+
 }  // namespace
 }  // namespace edgecarve

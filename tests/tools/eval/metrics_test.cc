@@ -125,6 +125,28 @@ TEST(Metrics, IncomparableMeshesAreRejectedWithAReason) {
             std::string::npos);
 }
 
+TEST(Metrics, AMeshAlmostEntirelyOutOfViewIsRejected) {
+  EvalOptions options;
+  SurfaceSamples samples;
+  samples.drawn = 1000;
+  samples.points.resize(10);  // 1 % in view: accepted at the default 1 %
+  EXPECT_EQ(CheckInView(samples, options), "");
+  samples.points.resize(9);
+  const std::string why = CheckInView(samples, options);
+  EXPECT_NE(why.find("only 9 of the 1000 mesh samples near the cameras (0.90 %)"),
+            std::string::npos)
+      << why;
+  EXPECT_NE(why.find("another frame"), std::string::npos) << why;
+  samples.drawn = 0;
+  samples.points.clear();
+  EXPECT_NE(CheckInView(samples, options).find("no part of the mesh lies within range"),
+            std::string::npos);
+  options.min_in_view_fraction = 0.0;  // the check switched off
+  EXPECT_EQ(CheckInView(samples, options), "");
+  options.min_in_view_fraction = 1.5;
+  EXPECT_EQ(options.Check(), "min_in_view_fraction must be in [0, 1]");
+}
+
 TEST(Metrics, OptionChecks) {
   EvalOptions options;
   EXPECT_EQ(options.Check(), "");
