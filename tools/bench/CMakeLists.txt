@@ -7,6 +7,8 @@ edgecarve_add_executable(NAME edgecarve-carving-drive SRCS carving_drive.cc
 if(EDGECARVE_BENCHMARKS_ENABLED)
   edgecarve_add_executable(NAME edgecarve-carving-bench SRCS carving_bench.cc
     LINK edgecarve_carving CGAL::CGAL benchmark::benchmark)
+  edgecarve_add_executable(NAME edgecarve-frontend-kernels-bench SRCS frontend_kernels_bench.cc
+    LINK edgecarve_frontend opencv_video opencv_imgproc opencv_core benchmark::benchmark)
 endif()
 # End-to-end pipeline benchmark: per-stage times, real-time factor, points, RSS.
 edgecarve_add_executable(NAME edgecarve-benchmark SRCS pipeline_bench.cc
