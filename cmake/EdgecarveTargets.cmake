@@ -22,6 +22,12 @@ function(edgecarve_target_defaults target)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+    # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++'s <regex>
+    # under the sanitizers (the GCC manual warns that sanitizers raise this
+    # warning's false-positive rate); -Werror would stop the ASan build.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+    endif()
   endif()
   if(EDGECARVE_TSAN_ENABLED)
     target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
@@ -77,6 +83,13 @@ function(edgecarve_add_test)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  set(environment "EDGECARVE_BINARY_DIR=${PROJECT_BINARY_DIR}")
+  if(EDGECARVE_TSAN_ENABLED)
+    # Suppressions for code outside the project; the daemons a test starts
+    # inherit them. A report fails the test (exit code 66).
+    list(APPEND environment
+      "TSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/reliability/tsan-suppressions.txt")
+  endif()
   set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
-    ENVIRONMENT "EDGECARVE_BINARY_DIR=${PROJECT_BINARY_DIR}")
+    ENVIRONMENT "${environment}")
 endfunction()

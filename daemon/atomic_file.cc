@@ -79,8 +79,8 @@ void WriteFileAtomically(const std::filesystem::path& path,
   if (fd < 0) Fail(tmp, "cannot create", errno);
   int error = 0;
   std::string what;
+  FdWriteBuffer buffer(fd);
   try {
-    FdWriteBuffer buffer(fd);
     std::ostream out(&buffer);
     write(out);
     out.flush();
@@ -94,6 +94,9 @@ void WriteFileAtomically(const std::filesystem::path& path,
   } catch (...) {
     ::close(fd);
     ::unlink(tmp.c_str());
+    // A writer that gives up on a failed stream says only that; the errno of
+    // the failed write(2) (ENOSPC, EFBIG, EIO...) is what the log needs.
+    if (buffer.error() != 0) Fail(tmp, "write failed", buffer.error());
     throw;
   }
   if (::close(fd) != 0 && error == 0) {

@@ -237,6 +237,7 @@ void Server::Accept() {
 void Server::Close(int fd) {
   epoll_ctl(epoll_fd_, EPOLL_CTL_DEL, fd, nullptr);
   close(fd);
+  if (const auto it = clients_.find(fd); it != clients_.end()) queued_bytes_ -= Pending(it->second);
   clients_.erase(fd);
   counters_.clients.store(static_cast<int>(clients_.size()));
 }
@@ -287,11 +288,16 @@ void Server::Service(int fd) {
   }
 }
 
+bool Server::MayServe(const Client& client) const {
+  const std::size_t pending = Pending(client);
+  if (pending >= static_cast<std::size_t>(options_.max_output_bytes / 2)) return false;
+  return pending == 0 || queued_bytes_ < static_cast<std::size_t>(options_.max_output_bytes);
+}
+
 void Server::ProcessInput(Client& client) {
   const std::size_t max_line = static_cast<std::size_t>(options_.max_request_bytes);
-  const std::size_t pause_above = static_cast<std::size_t>(options_.max_output_bytes / 2);
   std::size_t start = 0;
-  while (client.out.size() - client.out_offset < pause_above) {
+  while (MayServe(client)) {
     const std::size_t newline = client.in.find('\n', start);
     if (newline == std::string::npos) {
       if (client.in.size() - start > max_line) {
@@ -322,13 +328,18 @@ void Server::ProcessInput(Client& client) {
   }
   client.in.erase(0, start);
   // Paused with requests still buffered: no reading until the output drains.
-  client.reading = client.out.size() - client.out_offset < pause_above;
+  client.reading = MayServe(client);
 }
 
 void Server::Handle(Client& client, const std::string& line) {
   counters_.requests.fetch_add(1);
   try {
     const Request request = ParseRequest(line);
+    // Only MESH and WATCH take parameters; silently ignoring them elsewhere
+    // would let a client believe, e.g., that ?SNAPSHOT={"path":...} wrote there.
+    if (!request.params.empty() && request.name != "MESH" && request.name != "WATCH") {
+      throw InputError("", request.name + " takes no parameters");
+    }
     if (request.name == "VERSION") {
       Queue(client, JsonLine(VersionObject()));
     } else if (request.name == "STATUS") {
@@ -399,6 +410,7 @@ void Server::Handle(Client& client, const std::string& line) {
 }
 
 void Server::Queue(Client& client, std::string bytes) {
+  queued_bytes_ += bytes.size();
   if (client.out_offset == client.out.size()) {
     client.out = std::move(bytes);
     client.out_offset = 0;
@@ -417,6 +429,7 @@ bool Server::Flush(Client& client) {
       return false;
     }
     client.out_offset += static_cast<std::size_t>(n);
+    queued_bytes_ -= static_cast<std::size_t>(n);
     counters_.bytes_out.fetch_add(static_cast<std::uint64_t>(n));
   }
   if (client.out_offset == client.out.size()) {
@@ -426,8 +439,7 @@ bool Server::Flush(Client& client) {
     client.out.erase(0, client.out_offset);  // reclaim the sent prefix of large buffers
     client.out_offset = 0;
   }
-  client.reading = client.out.size() - client.out_offset <
-                   static_cast<std::size_t>(options_.max_output_bytes / 2);
+  client.reading = MayServe(client);
   return true;
 }
 
@@ -458,6 +470,7 @@ void Server::DeliverBroadcasts() {
         continue;
       }
       client.out += line;
+      queued_bytes_ += line.size();
     }
   }
   for (int fd : slow) {

@@ -11,7 +11,12 @@
 // get an ERROR and are skipped. Requests of a client are read only while its
 // queued output is below half of max_output_bytes, so a client that sends
 // but does not read just stops being served (TCP-like back-pressure, no
-// memory growth). A WATCH event that would push a client's queued output
+// memory growth). All clients together may hold at most max_output_bytes of
+// queued replies beyond the one reply each client can always get: a client
+// with output still queued is served only while that total is below the
+// bound, so clients that request without reading cannot make the daemon's
+// memory grow with their number (bound: max_output_bytes + max_clients times
+// one reply). A WATCH event that would push a client's queued output
 // above max_output_bytes disconnects that client (counted). Nothing a client
 // does can block the core or other clients: the server reads only published
 // immutable views and atomic counters through MapQuery.
@@ -97,6 +102,9 @@ class Server {
   void UpdateInterest(Client& client);
   void Close(int fd);
   void Queue(Client& client, std::string bytes);
+  // Whether the client's next request may be handled now (see the header comment).
+  bool MayServe(const Client& client) const;
+  static std::size_t Pending(const Client& client) { return client.out.size() - client.out_offset; }
   void DeliverBroadcasts();
 
   ServerOptions options_;
@@ -108,6 +116,7 @@ class Server {
   bool bound_path_ = false;
   std::atomic<bool> stop_{false};
   std::unordered_map<int, Client> clients_;
+  std::size_t queued_bytes_ = 0;  // sum of Pending() over clients_ (server thread only)
   std::mutex broadcast_mutex_;
   std::vector<std::string> broadcasts_;
   ServerCounters counters_;

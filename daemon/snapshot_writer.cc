@@ -1,9 +1,11 @@
 #include "daemon/snapshot_writer.h"
 
+#include <signal.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <vector>
 
@@ -25,6 +27,18 @@ std::uint64_t SnapshotNumber(const std::string& name) {
   return 0;
 }
 
+// The pid of a temporary file name ".<name>.tmp.<pid>" (atomic_file.cc), or 0.
+pid_t TemporaryFilePid(const std::string& name) {
+  const std::size_t at = name.rfind(".tmp.");
+  if (name.empty() || name[0] != '.' || at == std::string::npos) return 0;
+  const std::string digits = name.substr(at + 5);
+  if (digits.empty() || digits.size() > 9 ||
+      digits.find_first_not_of("0123456789") != std::string::npos) {
+    return 0;
+  }
+  return static_cast<pid_t>(std::stol(digits));
+}
+
 std::string SnapshotName(std::uint64_t sequence) {
   char name[40];
   std::snprintf(name, sizeof name, "mesh-%06llu.ply", static_cast<unsigned long long>(sequence));
@@ -40,7 +54,16 @@ SnapshotWriter::SnapshotWriter(std::filesystem::path dir, const SnapshotOptions&
   std::filesystem::create_directories(dir_, error);
   if (error) throw InputError(dir_.string(), "cannot create directory: " + error.message());
   for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
-    next_sequence_ = std::max(next_sequence_, SnapshotNumber(entry.path().filename()) + 1);
+    const std::string name = entry.path().filename().string();
+    next_sequence_ = std::max(next_sequence_, SnapshotNumber(name) + 1);
+    // A process killed while writing leaves its temporary file; without this
+    // every crash during a snapshot would leave a partial map on the disk.
+    const pid_t owner = TemporaryFilePid(name);
+    if (owner > 0 && owner != getpid() && kill(owner, 0) != 0 && errno == ESRCH) {
+      std::filesystem::remove(entry.path(), error);
+      EC_LOG(kInfo, "snapshot") << "removed " << entry.path().string()
+                                << " (left by a process that died while writing)";
+    }
   }
 }
 

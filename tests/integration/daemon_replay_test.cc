@@ -281,6 +281,11 @@ TEST_F(DaemonReplayTest, LosslessOnceProcessesEveryFrame) {
 TEST_F(DaemonReplayTest, SocketActivationUsesTheInheritedSocket) {
   WriteConfig("");
   std::vector<std::string> args = {"/usr/bin/systemd-socket-activate", "-l", Socket()};
+  // The activator passes only the environment it is told to (a TSan tree's
+  // suppressions must reach the daemon).
+  if (std::getenv("TSAN_OPTIONS") != nullptr) {
+    args.insert(args.end(), {"-E", "TSAN_OPTIONS"});
+  }
   for (const std::string& a : Args("realtime")) args.push_back(a);
   ChildProcess activator(args, {}, dir_ / "daemon.log");
   ASSERT_TRUE(testing::WaitForSocket(Socket(), 10 * kSecond)) << activator.Log();

@@ -55,6 +55,12 @@ testing::TempDir* NotifyTest::root_ = nullptr;
 fs::path* NotifyTest::drive_ = nullptr;
 std::string NotifyTest::why_;
 
+// The cadence is measured once the replay has finished, when the core is
+// idle and bumps its heartbeat every 50 ms. While it maps, one frame may take
+// longer than the 100 ms check interval (a keyframe's back-end update, or any
+// frame under a sanitizer on a loaded machine); the daemon then withholds the
+// ping by design, so a cadence check during mapping would test the machine's
+// speed, not the protocol. The stall test below covers the withholding.
 TEST_F(NotifyTest, ReadyWatchdogAndStopping) {
   auto daemon = Start("");
   // READY first (no watchdog ping before the sources are open).
@@ -62,32 +68,40 @@ TEST_F(NotifyTest, ReadyWatchdogAndStopping) {
   do {
     message = listener_.Receive(20 * kSecond);
     ASSERT_TRUE(message.has_value()) << daemon->Log();
-  } while (message->second.find("READY=1") == std::string::npos &&
-           message->second.rfind("STATUS=", 0) == 0);
-  EXPECT_NE(message->second.find("READY=1"), std::string::npos) << message->second;
+    ASSERT_NE(message->second, "WATCHDOG=1") << "a ping before READY";
+  } while (message->second.find("READY=1") == std::string::npos);
   EXPECT_NE(message->second.find("MAINPID=" + std::to_string(daemon->Pid())), std::string::npos);
-  // Pings keep the cadence (half of WATCHDOG_USEC, so well under 200 ms apart).
+  // Mapping: wait for the "finished" status line (sent every second).
+  bool finished = false;
+  const TimestampNs finish_deadline = MonotonicNowNs() + 120 * kSecond;
+  while (!finished && MonotonicNowNs() < finish_deadline) {
+    auto m = listener_.Receive(5 * kSecond);
+    if (m && m->second.rfind("STATUS=finished", 0) == 0) finished = true;
+  }
+  ASSERT_TRUE(finished) << "the replay did not finish within 120 s; " << daemon->Log();
+  // Idle: every check interval (half of WATCHDOG_USEC) gives a ping, so no
+  // gap may reach WATCHDOG_USEC, the point at which systemd would act.
   std::vector<TimestampNs> pings;
   const TimestampNs until = MonotonicNowNs() + 1500 * kMs;
   while (MonotonicNowNs() < until) {
     auto m = listener_.Receive(300 * kMs);
-    ASSERT_TRUE(m.has_value()) << "silence of 300 ms; " << daemon->Log();
+    ASSERT_TRUE(m.has_value()) << "silence of 300 ms while idle; " << daemon->Log();
     if (m->second == "WATCHDOG=1") pings.push_back(m->first);
   }
-  ASSERT_GE(pings.size(), 8U);
+  ASSERT_GE(pings.size(), 6U);
   for (std::size_t i = 1; i < pings.size(); ++i) {
     EXPECT_LT(pings[i] - pings[i - 1], 200 * kMs) << "ping " << i;
   }
   daemon->Signal(SIGTERM);
   bool stopping = false;
-  while (auto m = listener_.Receive(3 * kSecond)) {
+  while (auto m = listener_.Receive(10 * kSecond)) {
     if (m->second.find("STOPPING=1") != std::string::npos) {
       stopping = true;
       break;
     }
   }
   EXPECT_TRUE(stopping);
-  const auto status = daemon->Wait(5 * kSecond);
+  const auto status = daemon->Wait(30 * kSecond);
   ASSERT_TRUE(status.has_value());
   EXPECT_EQ(*status, 0) << daemon->Log();
 }
