@@ -38,10 +38,22 @@ void EdgecarvePipeline::BackendLoop() {
     const TimestampNs start = MonotonicNowNs();
     bool failed = false;
     CarverStats stats;
-    auto mesh = std::make_shared<TriangleMesh>();
+    std::shared_ptr<TriangleMesh> mesh;
     try {
       stats = carver_.Update(update);
-      carver_.ExtractLiveMesh(mesh.get());
+      // The live mesh is extracted when the back-end has caught up, or when
+      // the published one is older than kMeshRefreshNs: while updates wait,
+      // extracting after each would only put the back-end further behind.
+      bool extract = false;
+      {
+        std::lock_guard<std::mutex> guard(mutex_);
+        extract = waiting_.empty() || start - last_extract_ns_ >= kMeshRefreshNs;
+      }
+      if (extract) {
+        mesh = std::make_shared<TriangleMesh>();
+        carver_.ExtractLiveMesh(mesh.get());
+        last_extract_ns_ = MonotonicNowNs();
+      }
     } catch (const InputError& e) {
       failed = true;
       EC_LOG(kWarning, "core") << "back-end rejected an update: " << e.what();
@@ -58,7 +70,7 @@ void EdgecarvePipeline::BackendLoop() {
       ++backend_failures_;
     } else {
       last_stats_ = stats;
-      mesh_ = std::move(mesh);
+      if (mesh) mesh_ = std::move(mesh);
     }
     work_done_.notify_all();
   }

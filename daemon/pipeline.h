@@ -13,7 +13,8 @@
 //    shows as an overrun and raises the level;
 //  - budget_ns <= 0 (lossless): up to kLosslessQueue updates wait.
 // Retired surface goes to the sink given at construction, from the back-end
-// thread (ChunkStore::Append is thread-safe).
+// thread (ChunkStore::Append is thread-safe). The live mesh is re-extracted
+// when the back-end has caught up, at least every second otherwise.
 // Threading: the core thread makes every call; the carver and the sink are
 // used only by the back-end thread; everything they share is under mutex_.
 #pragma once
@@ -56,6 +57,7 @@ class EdgecarvePipeline final : public MapBuilder {
 
  private:
   static constexpr std::size_t kLosslessQueue = 2;
+  static constexpr DurationNs kMeshRefreshNs = 1'000'000'000;  // 1 s
 
   void BackendLoop();
   // Blocks until at most `max_waiting` updates wait; returns the time waited.
@@ -78,6 +80,7 @@ class EdgecarvePipeline final : public MapBuilder {
   CarverStats last_stats_;
   std::uint64_t backend_failures_ = 0;
   DurationNs backend_time_ns_ = 0;  // since the last TakeBackendTime()
+  TimestampNs last_extract_ns_ = 0;  // back-end thread only
   std::thread backend_;  // last: started once everything above exists
 };
 
