@@ -261,6 +261,36 @@ void Carver::Impl::FinishInsertedVertex(Vertex v, const Candidate& cand) {
   BucketAdd(v);
 }
 
+// The insertion that takes the triangulation beyond max_cells is undone:
+// removing the vertex again restores the Delaunay triangulation of the same
+// points, with fresh cells that are not in O and carry no counts (the cells
+// it replaced were untraced and shrunk out of O before the insertion, and
+// the rays crossing them are walked again through the new ones).
+Cell Carver::Impl::UndoInsertion(Vertex v) {
+  static thread_local std::vector<Cell> fresh;
+  fresh.clear();
+  dt_.remove_and_give_new_cells(v, std::back_inserter(fresh));
+  for (const Cell& c : fresh) {
+    c->info() = carving_internal::CellInfo();
+    c->info().id = next_cell_id_++;
+    if (dt_.is_infinite(c)) continue;
+    for (int i = 0; i < 4; ++i) {
+      if (c->vertex(i)->info().near_retired) c->info().flags |= kLocked;
+    }
+  }
+  return fresh.empty() ? dt_.infinite_cell() : fresh.front();
+}
+
+void Carver::Impl::RefuseForCellCap(const Candidate& cand) {
+  if (cand.point_slot != kNoSlot) {
+    ++stats_.rejected_cap;
+    RejectPoint(cand.point_slot);
+  } else {
+    ++stats_.steiner_blocked;
+    pending_steiner_.push_back(cand);
+  }
+}
+
 void Carver::Impl::BootstrapInsert(std::vector<Candidate>* candidates) {
   for (Candidate& cand : *candidates) {
     const std::size_t before = dt_.number_of_vertices();
@@ -270,6 +300,11 @@ void Carver::Impl::BootstrapInsert(std::vector<Candidate>* candidates) {
         ++stats_.rejected_duplicate;
         RejectPoint(cand.point_slot);
       }
+      continue;
+    }
+    if (dt_.number_of_cells() > options_.max_cells) {
+      UndoInsertion(v);
+      RefuseForCellCap(cand);
       continue;
     }
     FinishInsertedVertex(v, cand);
@@ -422,6 +457,11 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
       continue;
     }
     const Vertex v = dt_.insert(cand.position, lt, c, li, lj);
+    if (dt_.number_of_cells() > options_.max_cells) {
+      insert_hint = UndoInsertion(v);
+      RefuseForCellCap(cand);
+      continue;
+    }
     AssignIdsAround(v, 0);
     FinishInsertedVertex(v, cand);
     if (cand.point_slot != kNoSlot) {

@@ -64,13 +64,14 @@ struct CarverStats {
   std::uint64_t rejected_outside = 0;    // outside the Steiner hull
   std::uint64_t deferred_dropped = 0;    // deferred points abandoned when retired
   std::uint64_t steiner_inserted = 0;
-  std::uint64_t steiner_blocked = 0;  // conflict zone reaches emitted surface: retried later
+  std::uint64_t steiner_blocked =
+      0;  // conflict zone reaches emitted surface, or cell cap: retried later
   std::uint64_t rays_traced = 0;    // new rays
   std::uint64_t rays_retraced = 0;  // rays re-walked after their cells changed
   std::uint64_t rays_untraced = 0;
   std::uint64_t cells_traversed = 0;  // by all walks of this update
   std::uint64_t walk_failures = 0;
-  std::uint64_t group_attempts = 0;   // several-at-once steps tried (grow and shrink)
+  std::uint64_t group_attempts = 0;  // several-at-once steps tried (grow and shrink)
   std::uint64_t group_successes = 0;
   std::uint64_t cells_added_to_o = 0;
   std::uint64_t cells_removed_from_o = 0;

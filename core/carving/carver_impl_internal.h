@@ -130,6 +130,10 @@ class Carver::Impl {
   void AddCamera(const MapCamera& camera, std::vector<Candidate>* candidates);
   void AddPoint(const MapPoint& point, std::vector<Candidate>* candidates);
   void BootstrapInsert(std::vector<Candidate>* candidates);
+  // Removes a vertex just inserted (before any ray or O cell uses its
+  // star); returns one of the cells filling its place.
+  Cell UndoInsertion(Vertex v);
+  void RefuseForCellCap(const Candidate& candidate);
   void InsertBatch(std::vector<Candidate>* candidates);
   void FinishInsertedVertex(Vertex v, const Candidate& candidate);
   void AssignIdsAround(Vertex v, std::uint8_t extra_flags);

@@ -49,10 +49,12 @@ bool Carver::Impl::CanLeave(Cell c) const {
 }
 
 bool Carver::Impl::SingleCellTest(Cell c, bool adding) const {
-  return carving_internal::SingleCellTest(dt_, c, adding);
+  return carving_internal::SingleCellTest(dt_, c, adding, epoch_);
 }
 
-bool Carver::Impl::IsRegular(Vertex v) const { return carving_internal::IsRegularVertex(dt_, v); }
+bool Carver::Impl::IsRegular(Vertex v) const {
+  return carving_internal::IsRegularVertex(dt_, v, epoch_);
+}
 
 void Carver::Impl::UpdateBoundaryFacet(Cell c, int i) {
   if (dt_.is_infinite(c)) return;
@@ -106,29 +108,46 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
   static thread_local std::vector<Cell> cells;
   cells.clear();
   dt_.incident_cells(v, std::back_inserter(cells));
-  std::vector<Cell> group;
+  static thread_local std::vector<Cell> group;
+  group.clear();
   for (const Cell& c : cells) {
     if (adding ? CanJoin(c) : CanLeave(c)) group.push_back(c);
   }
   if (group.empty()) return false;
   ++stats_.group_attempts;
-  for (const Cell& c : group) c->info().flags ^= kInO;
-  // v first: it is in every changed cell, so it is the likeliest to fail.
-  std::vector<Vertex> to_check{v};
-  for (const Cell& c : group) {
-    for (int i = 0; i < 4; ++i) {
-      const Vertex w = c->vertex(i);
-      if (std::find(to_check.begin(), to_check.end(), w) == to_check.end()) to_check.push_back(w);
+  // Trial flip, o_cells included (the regularity test reads it).
+  auto flip = [&](bool into_o) {
+    for (const Cell& c : group) {
+      c->info().flags ^= kInO;
+      for (int i = 0; i < 4; ++i) {
+        std::uint32_t& n = c->vertex(i)->info().o_cells;
+        n = into_o ? n + 1 : n - 1;
+      }
+    }
+  };
+  flip(adding);
+  // v first (its star is at hand): it is in every changed cell, so it is
+  // the likeliest to fail.
+  bool ok = carving_internal::IsRegularStar(v, cells);
+  if (ok) {
+    static thread_local std::vector<Vertex> to_check;
+    to_check.clear();
+    for (const Cell& c : group) {
+      for (int i = 0; i < 4; ++i) {
+        const Vertex w = c->vertex(i);
+        if (w != v && std::find(to_check.begin(), to_check.end(), w) == to_check.end()) {
+          to_check.push_back(w);
+        }
+      }
+    }
+    for (const Vertex& w : to_check) {
+      if (!IsRegular(w)) {
+        ok = false;
+        break;
+      }
     }
   }
-  bool ok = true;
-  for (const Vertex& w : to_check) {
-    if (!IsRegular(w)) {
-      ok = false;
-      break;
-    }
-  }
-  for (const Cell& c : group) c->info().flags ^= kInO;
+  flip(!adding);
   if (!ok) return false;
   ++stats_.group_successes;
   for (const Cell& c : group) SetO(c, adding);
@@ -138,9 +157,14 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
 
 void Carver::Impl::Grow() {
   ++vote_epoch_;
+  // A cell waits in the queue at most once: copies would pop back to back
+  // (same key) and repeat the same test on the same state.
+  const std::uint32_t pass = NewStamp();
   std::priority_queue<QueueEntry, std::vector<QueueEntry>, GrowOrder> queue;
   auto push = [&](Cell c) {
-    if (CanJoin(c)) queue.push({CachedVote(c), c->info().id, c});
+    if (c->info().queued == pass || !CanJoin(c)) return;
+    c->info().queued = pass;
+    queue.push({CachedVote(c), c->info().id, c});
   };
   auto has_o_neighbour = [](Cell c) {
     for (int i = 0; i < 4; ++i) {
@@ -170,6 +194,7 @@ void Carver::Impl::Grow() {
     while (!queue.empty()) {
       const Cell c = queue.top().cell;
       queue.pop();
+      c->info().queued = 0;
       if (!CanJoin(c)) continue;
       if (SingleCellTest(c, true)) {
         SetO(c, true);
@@ -214,12 +239,14 @@ void Carver::Impl::VertexRingRegion(const std::vector<Cell>& seed, int rings, st
   }
   std::vector<Cell> cells;
   std::vector<Cell> next;
+  const std::uint32_t expanded = NewStamp();
   for (int r = 0; r < rings && !frontier.empty(); ++r) {
     next.clear();
     for (const Cell& f : frontier) {
       for (int i = 0; i < 4; ++i) {
         const Vertex v = f->vertex(i);
-        if (dt_.is_infinite(v)) continue;
+        if (dt_.is_infinite(v) || v->info().visit == expanded) continue;
+        v->info().visit = expanded;
         cells.clear();
         dt_.incident_cells(v, std::back_inserter(cells));
         for (const Cell& c : cells) {
@@ -250,7 +277,8 @@ void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targ
   }
   if (remaining == 0) return;
   std::priority_queue<QueueEntry, std::vector<QueueEntry>, ShrinkOrder> queue;
-  std::unordered_set<std::uint64_t> expanded;
+  const std::uint32_t pass = NewStamp();  // queued marks (see Grow)
+  std::uint32_t expanded_pass = NewStamp();
   auto in_e = [&](Cell c) {
     if (c->info().stamp == in_region) return true;
     for (int i = 0; i < 4; ++i) {
@@ -259,9 +287,9 @@ void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targ
     return false;
   };
   auto push = [&](Cell c) {
-    if (CanLeave(c) && in_e(c)) {
-      queue.push({CachedVote(c), c->info().id, c});
-    }
+    if (c->info().queued == pass || !CanLeave(c) || !in_e(c)) return;
+    c->info().queued = pass;
+    queue.push({CachedVote(c), c->info().id, c});
   };
   auto remove = [&](Cell c) {
     SetO(c, false);
@@ -271,11 +299,13 @@ void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targ
     while (!queue.empty() && remaining > 0) {
       const Cell c = queue.top().cell;
       queue.pop();
+      c->info().queued = 0;
       if (!CanLeave(c)) continue;
       if (SingleCellTest(c, false)) {
         remove(c);
         for (int i = 0; i < 4; ++i) push(c->neighbor(i));
-      } else if (expanded.insert(c->info().id).second) {
+      } else if (c->info().expanded != expanded_pass) {
+        c->info().expanded = expanded_pass;
         for (int i = 0; i < 4; ++i) push(c->neighbor(i));
       }
     }
@@ -304,7 +334,7 @@ void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targ
     }
     if (remaining == 0) return;
   }
-  expanded.clear();
+  expanded_pass = NewStamp();
   for (const Cell& c : changed) {
     for (int i = 0; i < 4; ++i) push(c->neighbor(i));
   }

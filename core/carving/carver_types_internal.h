@@ -39,6 +39,8 @@ struct CellInfo {
   std::uint32_t lateral[4] = {0, 0, 0, 0};
   std::uint32_t stamp = 0;        // scratch marker for de-duplicated local sets
   std::uint32_t stamp2 = 0;       // second scratch marker (nested sets)
+  std::uint32_t queued = 0;       // grow/shrink pass in whose queue the cell waits
+  std::uint32_t expanded = 0;     // shrink pass that already queued this cell's neighbours
   std::uint32_t dirty_stamp = 0;  // update in which the cell was last traversed
   // Vote() memo, valid while vote_epoch equals the carver's (within one grow
   // or shrink pass, where no count changes).
@@ -63,7 +65,13 @@ struct VertexInfo {
   // Incident cells flagged kInO (retired ones included): makes "does v touch
   // O" constant time in the single-cell test.
   std::uint32_t o_cells = 0;
-  std::uint32_t stamp = 0;    // scratch marker (shrink regions)
+  std::uint32_t stamp = 0;  // scratch marker (shrink regions)
+  std::uint32_t visit = 0;  // scratch marker (vertices expanded by ring regions)
+  // Number of incident cells (infinite ones included), valid while
+  // cell_count_epoch equals the carver's topology epoch: with o_cells it
+  // answers "does v touch a cell outside O" without enumerating its star.
+  std::uint32_t cell_count = 0;
+  std::uint64_t cell_count_epoch = 0;
   bool doomed = false;        // about to be removed (retirement)
   bool near_retired = false;  // incident to a retired cell: its cells are locked
 };

@@ -1,3 +1,5 @@
+#include <CGAL/iterator.h>
+
 #include <algorithm>
 
 #include "core/carving/manifold_tests_internal.h"
@@ -9,28 +11,29 @@ bool InO(Cell c) { return (c->info().flags & kInO) != 0; }
 
 // Short-circuited single-tetrahedron test: the count F of facet neighbours
 // on the other side decides which vertex or edge must be checked.
-bool SingleCellTest(const Dt& dt, Cell c, bool adding) {
+std::uint32_t IncidentCellCount(const Dt& dt, Vertex v, std::uint64_t topology_epoch) {
+  VertexInfo& info = v->info();
+  if (info.cell_count_epoch != topology_epoch) {
+    std::size_t n = 0;
+    dt.incident_cells(v, CGAL::Counting_output_iterator(&n));
+    info.cell_count = static_cast<std::uint32_t>(n);
+    info.cell_count_epoch = topology_epoch;
+  }
+  return info.cell_count;
+}
+
+bool SingleCellTest(const Dt& dt, Cell c, bool adding, std::uint64_t topology_epoch) {
   auto other = [&](Cell d) { return adding ? InO(d) : !InO(d); };
   int f = 0;
   int fi[4];
   for (int i = 0; i < 4; ++i) {
     if (other(c->neighbor(i))) fi[f++] = i;
   }
-  static thread_local std::vector<Cell> cells;
-  // Touching O is a counter look-up. Touching the outside of O usually shows
-  // in the first cells probed around v on a boundary; only a vertex whose
-  // probed cells are all in O needs the full enumeration.
+  // Touching O is a counter look-up, touching its outside a comparison
+  // with the (cached) number of incident cells.
   auto vertex_touches = [&](Vertex v) {
     if (adding) return v->info().o_cells > 0;
-    const Cell first = v->cell();
-    if (!InO(first)) return true;
-    const int iv = first->index(v);
-    for (int j = 0; j < 4; ++j) {
-      if (j != iv && !InO(first->neighbor(j))) return true;
-    }
-    cells.clear();
-    dt.incident_cells(v, std::back_inserter(cells));
-    return std::any_of(cells.begin(), cells.end(), other);
+    return v->info().o_cells < IncidentCellCount(dt, v, topology_epoch);
   };
   if (f == 0) {
     for (int i = 0; i < 4; ++i) {
@@ -59,10 +62,16 @@ void RecountIncidentO(const Dt& dt) {
 }
 
 // v is regular when its link in the boundary of O is empty or one cycle.
-bool IsRegularVertex(const Dt& dt, Vertex v) {
+bool IsRegularVertex(const Dt& dt, Vertex v, std::uint64_t topology_epoch) {
+  const std::uint32_t in_o = v->info().o_cells;
+  if (in_o == 0 || in_o == IncidentCellCount(dt, v, topology_epoch)) return true;
   static thread_local std::vector<Cell> cells;
   cells.clear();
   dt.incident_cells(v, std::back_inserter(cells));
+  return IsRegularStar(v, cells);
+}
+
+bool IsRegularStar(Vertex v, const std::vector<Cell>& cells) {
   bool any_in = false;
   bool any_out = false;
   for (const Cell& c : cells) (InO(c) ? any_in : any_out) = true;

@@ -2,6 +2,8 @@
 // Internal to core/carving (and its tests and benchmarks).
 #pragma once
 
+#include <vector>
+
 #include "core/carving/carver_types_internal.h"
 
 namespace edgecarve::carving_internal {
@@ -12,14 +14,23 @@ namespace edgecarve::carving_internal {
 // F = 2 the ring of the edge joining the two opposite vertices, F >= 3
 // nothing. True when adding (or removing) c keeps the boundary of O a
 // 2-manifold. Infinite cells count as outside O. Needs every vertex's
-// o_cells count to match the kInO flags.
-bool SingleCellTest(const Dt& dt, Cell c, bool adding);
+// o_cells count to match the kInO flags. `topology_epoch` (> 0) must change
+// whenever cells are created or destroyed: the vertices' incident cell
+// counts are cached under it (IncidentCellCount).
+bool SingleCellTest(const Dt& dt, Cell c, bool adding, std::uint64_t topology_epoch);
+
+// Number of cells incident to v (infinite ones included), enumerated once
+// per topology epoch and cached in v's info.
+std::uint32_t IncidentCellCount(const Dt& dt, Vertex v, std::uint64_t topology_epoch);
 
 // Sets every vertex's o_cells from the cells' kInO flags (tests, benchmarks
 // and the carver's self check; the carver keeps the counts incrementally).
 void RecountIncidentO(const Dt& dt);
 
-// True when v's link in the boundary of O is empty or a single cycle.
-bool IsRegularVertex(const Dt& dt, Vertex v);
+// True when v's link in the boundary of O is empty or a single cycle. Needs
+// o_cells and `topology_epoch` as SingleCellTest does.
+bool IsRegularVertex(const Dt& dt, Vertex v, std::uint64_t topology_epoch);
+// The same from v's incident cells, already enumerated by the caller.
+bool IsRegularStar(Vertex v, const std::vector<Cell>& star);
 
 }  // namespace edgecarve::carving_internal

@@ -11,6 +11,9 @@
 namespace edgecarve::carving_internal {
 namespace {
 
+// The triangulations here are built once, so one topology epoch serves every call.
+constexpr std::uint64_t kEpoch = 1;
+
 // A street-like triangulation: Steiner grid (10 m) plus dense points on two
 // facades and a road, 120 m long.
 struct Scene {
@@ -90,7 +93,7 @@ void BM_SingleCellTest(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const Cell c = cells[k++ % cells.size()];
-    benchmark::DoNotOptimize(SingleCellTest(scene.dt, c, (c->info().flags & kInO) == 0));
+    benchmark::DoNotOptimize(SingleCellTest(scene.dt, c, (c->info().flags & kInO) == 0, kEpoch));
   }
 }
 BENCHMARK(BM_SingleCellTest);
@@ -101,7 +104,7 @@ void BM_IsRegularVertex(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const Vertex v = scene.points[k++ % scene.points.size()];
-    benchmark::DoNotOptimize(IsRegularVertex(scene.dt, v));
+    benchmark::DoNotOptimize(IsRegularVertex(scene.dt, v, kEpoch));
   }
 }
 BENCHMARK(BM_IsRegularVertex);

@@ -129,6 +129,33 @@ TEST(Carver, PointsInCarvedSpaceAreShrunkOrDeferredNeverLost) {
                                    t.deferred_dropped + t.pending_points);
 }
 
+// The cell cap is exact: no update, bootstrap included, ends above it, Steiner
+// insertions and the insertion that would cross it included; points beyond
+// it are counted, and the votes and the manifold stay right.
+TEST(Carver, CellCapIsNeverExceeded) {
+  for (const std::uint64_t cap : {std::uint64_t{1500}, std::uint64_t{3000}}) {
+    CarverOptions o = SmallOptions();
+    o.max_cells = cap;
+    Carver carver(o);
+    SyntheticDrive drive(SmallDrive());
+    for (int k = 0; k < 25; ++k) {
+      const CarverStats s = carver.Update(drive.Next());
+      // s.cells counts finite cells; the cap counts the infinite ones too.
+      ASSERT_LE(s.cells, cap) << "update " << k;
+      TriangleMesh mesh;
+      carver.ExtractLiveMesh(&mesh);
+      ASSERT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold()) << k;
+    }
+    ASSERT_EQ(carver.CheckInvariants(), "") << cap;
+    const CarverStats t = carver.totals();
+    EXPECT_GT(t.rejected_cap, 0U) << cap;
+    EXPECT_GT(t.points_inserted, 0U) << cap;
+    EXPECT_EQ(t.points_received, t.points_inserted + t.rejected_cap + t.rejected_locked +
+                                     t.rejected_no_rays + t.rejected_duplicate +
+                                     t.rejected_outside + t.deferred_dropped + t.pending_points);
+  }
+}
+
 TEST(Carver, RejectsMalformedInput) {
   Carver carver(SmallOptions());
   MapUpdate u;

@@ -8,6 +8,9 @@
 namespace edgecarve::carving_internal {
 namespace {
 
+// The triangulations here are built once, so one topology epoch serves every call.
+constexpr std::uint64_t kEpoch = 1;
+
 bool InO(Cell c) { return (c->info().flags & kInO) != 0; }
 
 // Full (V, E, F) classification, computed without short cuts.
@@ -58,7 +61,7 @@ TEST(ManifoldTests, ShortCircuitedTestMatchesFullClassification) {
     RecountIncidentO(dt);
     for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
       const bool adding = !InO(c);
-      ASSERT_EQ(SingleCellTest(dt, c, adding), BruteForceSingleCell(dt, c, adding));
+      ASSERT_EQ(SingleCellTest(dt, c, adding, kEpoch), BruteForceSingleCell(dt, c, adding));
       ++compared;
     }
   }
@@ -74,10 +77,12 @@ TEST(ManifoldTests, RegularityOfSimpleConfigurations) {
   std::vector<Cell> cells;
   dt.incident_cells(v, std::back_inserter(cells));
   for (const Cell& c : cells) c->info().flags = 0;
-  EXPECT_TRUE(IsRegularVertex(dt, v));  // no boundary at v
+  RecountIncidentO(dt);
+  EXPECT_TRUE(IsRegularVertex(dt, v, kEpoch));  // no boundary at v
   cells.front()->info().flags = kInO;
+  RecountIncidentO(dt);
   if (!dt.is_infinite(cells.front())) {
-    EXPECT_TRUE(IsRegularVertex(dt, v));  // one tetrahedron: a disc
+    EXPECT_TRUE(IsRegularVertex(dt, v, kEpoch));  // one tetrahedron: a disc
   }
   // Two cells at v sharing only v: two cycles, not regular.
   for (const Cell& a : cells) {
@@ -89,7 +94,8 @@ TEST(ManifoldTests, RegularityOfSimpleConfigurations) {
       for (const Cell& c : cells) c->info().flags = 0;
       a->info().flags = kInO;
       b->info().flags = kInO;
-      EXPECT_FALSE(IsRegularVertex(dt, v));
+      RecountIncidentO(dt);
+      EXPECT_FALSE(IsRegularVertex(dt, v, kEpoch));
       return;
     }
   }
