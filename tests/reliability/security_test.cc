@@ -205,13 +205,10 @@ nlohmann::json StatsAtTheEnd(const std::string& socket) {
 }
 
 // carving.max_points / max_cells reach the carver from the configuration and
-// bound what the front-end adds. The carver checks them only before inserting
-// a front-end point: its Steiner grid points (carving.steiner_step_m /
-// steiner_radius_m) are inserted without the check, so with the default grid
-// the map's cells exceed max_cells (docs/RELIABILITY.md). The Steiner share is
-// measured with max_points: 1 (the grid follows the cameras, the same in every
-// run of this deterministic drive); the cell bound is asserted with a sparse
-// grid, where the Steiner points add few cells.
+// bound the map: the cell cap holds for every insertion, Steiner grid points
+// (carving.steiner_step_m / steiner_radius_m) included. The Steiner share of
+// the vertices is measured with max_points: 1 (the grid follows the cameras,
+// the same in every run of this deterministic drive).
 TEST_F(SecurityTest, CarvingCapsFromTheConfigurationAreEnforced) {
   const std::string caps = "max_points: 150, max_cells: 1500";
   const std::string one = "max_points: 1";
@@ -242,13 +239,10 @@ TEST_F(SecurityTest, CarvingCapsFromTheConfigurationAreEnforced) {
   EXPECT_LE(value(caps, "points") - (value(one, "points") - 1), 150);
   EXPECT_LE(value(caps + ", " + sparse, "points") - (value(one + ", " + sparse, "points") - 1),
             150);
-  // max_cells cuts the cells too, but is not a tight bound: the check runs
-  // before front-end insertions only, so later Steiner insertions and the
-  // insertion that crosses the cap add more (measured 1,104 cells at
-  // max_cells 600; finding for core/carving in docs/RELIABILITY.md).
-  EXPECT_LE(value(caps + ", " + sparse, "cells"), value(sparse, "cells"));
-  EXPECT_GE(value("max_cells: 600, " + sparse, "cells"), 600);  // the cell cap was reached
-  EXPECT_LT(value("max_cells: 600, " + sparse, "cells"), value(sparse, "cells"));
+  // The cell cap is a hard bound, with the default grid too.
+  EXPECT_LE(value(caps, "cells"), 1500);
+  EXPECT_LE(value(caps + ", " + sparse, "cells"), 1500);
+  EXPECT_LE(value("max_cells: 600, " + sparse, "cells"), 600);
   EXPECT_LT(value("max_cells: 600, " + sparse, "points"), value(sparse, "points"));
   ::testing::Test::RecordProperty("cells_at_max_cells_600",
                                   static_cast<int>(value("max_cells: 600, " + sparse, "cells")));
