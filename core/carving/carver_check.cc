@@ -84,10 +84,9 @@ std::string Carver::Impl::CheckInvariants() const {
     const auto it = expected.find(info.id);
     const Expected e = it == expected.end() ? Expected() : it->second;
     const std::int64_t vote = Vote(c);
-    const bool lateral_ok = std::equal(std::begin(e.lateral), std::end(e.lateral),
-                                       std::begin(info.lateral));
-    if ((e.vote != vote || e.traversals != info.traversals || !lateral_ok) &&
-        vote_errors++ < 5) {
+    const bool lateral_ok =
+        std::equal(std::begin(e.lateral), std::end(e.lateral), std::begin(info.lateral));
+    if ((e.vote != vote || e.traversals != info.traversals || !lateral_ok) && vote_errors++ < 5) {
       problems << "cell " << info.id << " vote " << vote << "/" << info.traversals
                << (lateral_ok ? "" : " (lateral counts differ)") << " expected " << e.vote << "/"
                << e.traversals << "; ";

@@ -1,14 +1,15 @@
 // Ray walks and the exact vote bookkeeping (invariant in carver_impl_internal.h).
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-
-#include <Eigen/Core>
 
 #include "core/carving/carver_impl_internal.h"
 
 namespace edgecarve {
 
+using carving_internal::RayWalker;
 using carving_internal::WalkStep;
 
 std::uint32_t Carver::Impl::NewRay(std::uint32_t camera_slot, std::uint32_t point_slot) {
@@ -292,8 +293,8 @@ bool Carver::Impl::PlanLocalRetrace(const RayTouch* touches, std::size_t count,
     std::ptrdiff_t at = static_cast<std::ptrdiff_t>(k);
     while (at >= 0 && run.size() <= count) {
       const RayTouch& step = touches[at];
-      run.push_back({step.cell, static_cast<std::int8_t>(step.entry),
-                     static_cast<std::int8_t>(step.exit)});
+      run.push_back(
+          {step.cell, static_cast<std::int8_t>(step.entry), static_cast<std::int8_t>(step.exit)});
       if (step.exit < 0) break;
       const Cell next = step.cell->neighbor(step.exit);
       if (!doomed(next)) {
@@ -353,24 +354,16 @@ bool Carver::Impl::WalkSegment(const RayRecord& ray, Cell start, int entry, Cell
   path->clear();
   *reached_stop = false;
   if (start == Cell() || dt_.is_infinite(start)) return false;
-  carving_internal::RayWalker walker(dt_, cameras_[ray.camera].center, points_[ray.point].vertex);
+  RayWalker walker(dt_, cameras_[ray.camera].center, points_[ray.point].vertex);
   walker.Start(start, entry);
   const std::size_t bound = dt_.number_of_cells() + 1;
   while (path->size() < bound) {
-    const Cell cell = walker.cell();
-    if (cell == stop) {
+    if (walker.cell() == stop) {
       *reached_stop = true;
       return true;
     }
-    const auto in = static_cast<std::int8_t>(walker.entry());
-    if (walker.AtTarget()) {
-      path->push_back({cell, in, -1});
-      return true;
-    }
-    const int exit = walker.Exit();
-    if (exit < 0) return false;
-    path->push_back({cell, in, static_cast<std::int8_t>(exit)});
-    if (!walker.Move(exit)) return false;
+    const RayWalker::Outcome outcome = walker.Step(path);
+    if (outcome != RayWalker::Outcome::kWalking) return outcome == RayWalker::Outcome::kArrived;
   }
   return false;
 }
@@ -381,7 +374,7 @@ bool Carver::Impl::WalkSegment(const RayRecord& ray, Cell start, int entry, Cell
 bool Carver::Impl::WalkOutsideRuns(const RayRecord& ray, const LocalRetrace* runs,
                                    std::size_t count, std::vector<WalkStep>* path) {
   path->clear();
-  carving_internal::RayWalker walker(dt_, cameras_[ray.camera].center, points_[ray.point].vertex);
+  RayWalker walker(dt_, cameras_[ray.camera].center, points_[ray.point].vertex);
   auto jump = [&](const LocalRetrace& run) {
     if (run.stop == Cell()) return false;
     walker.Start(run.stop, run.stop_entry);
@@ -415,14 +408,8 @@ bool Carver::Impl::WalkOutsideRuns(const RayRecord& ray, const LocalRetrace* run
       if (!jump(*run)) return true;
       continue;
     }
-    if (walker.AtTarget()) {
-      path->push_back({cell, in, -1});
-      return true;
-    }
-    const int exit = walker.Exit();
-    if (exit < 0) return false;
-    path->push_back({cell, in, static_cast<std::int8_t>(exit)});
-    if (!walker.Move(exit)) return false;
+    const RayWalker::Outcome outcome = walker.Step(path);
+    if (outcome != RayWalker::Outcome::kWalking) return outcome == RayWalker::Outcome::kArrived;
   }
   return false;
 }

@@ -161,6 +161,18 @@ bool RayWalker::Move(int exit) {
   return true;
 }
 
+RayWalker::Outcome RayWalker::Step(std::vector<WalkStep>* path) {
+  const auto in = static_cast<std::int8_t>(entry_);
+  if (AtTarget()) {
+    path->push_back({cell_, in, -1});
+    return Outcome::kArrived;
+  }
+  const int exit = Exit();
+  if (exit < 0) return Outcome::kFailed;
+  path->push_back({cell_, in, static_cast<std::int8_t>(exit)});
+  return Move(exit) ? Outcome::kWalking : Outcome::kFailed;
+}
+
 bool WalkToVertex(const Dt& dt, Cell start, const Point& c, Vertex q, std::vector<WalkStep>* path) {
   path->clear();
   if (start == Cell() || dt.is_infinite(start)) return false;
@@ -170,15 +182,8 @@ bool WalkToVertex(const Dt& dt, Cell start, const Point& c, Vertex q, std::vecto
   // it only turns a predicate bug into a counted failure instead of a hang.
   const std::size_t bound = dt.number_of_cells() + 1;
   while (path->size() < bound) {
-    const auto entry = static_cast<std::int8_t>(walker.entry());
-    if (walker.AtTarget()) {
-      path->push_back({walker.cell(), entry, -1});
-      return true;
-    }
-    const int exit = walker.Exit();
-    if (exit < 0) return false;
-    path->push_back({walker.cell(), entry, static_cast<std::int8_t>(exit)});
-    if (!walker.Move(exit)) return false;
+    const RayWalker::Outcome outcome = walker.Step(path);
+    if (outcome != RayWalker::Outcome::kWalking) return outcome == RayWalker::Outcome::kArrived;
   }
   return false;
 }

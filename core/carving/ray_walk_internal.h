@@ -49,6 +49,12 @@ class RayWalker {
   // Moves through `exit` (from Exit()); false when the next cell is infinite.
   bool Move(int exit);
 
+  enum class Outcome : std::uint8_t { kWalking, kArrived, kFailed };
+  // Records the current cell in *path and moves on: kArrived when it is
+  // incident to q (recorded with exit -1), kFailed when no exit exists or
+  // the next cell is infinite.
+  Outcome Step(std::vector<WalkStep>* path);
+
  private:
   const Dt& dt_;
   const Point& c_;
