@@ -137,6 +137,16 @@ std::string Carver::Impl::CheckInvariants() const {
                << " is stale; ";
       break;
     }
+    // A cached incident-cell count claimed valid for this topology epoch.
+    if (v->info().cell_count_epoch == epoch_) {
+      std::vector<Cell> star;
+      dt_.incident_cells(v, std::back_inserter(star));
+      if (star.size() != v->info().cell_count) {
+        problems << "vertex " << v->info().key << " cached cell count " << v->info().cell_count
+                 << " vs " << star.size() << "; ";
+        break;
+      }
+    }
   }
   if (o_count != o_cells_) problems << "O count " << o_cells_ << " vs " << o_count << "; ";
   if (boundary.size() != boundary_facets_) {
