@@ -8,7 +8,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <thread>
 
 #include "core/common/error.h"
 #include "core/common/log.h"
@@ -330,9 +329,7 @@ ReadStatus AravisCamera::Read(Frame* frame, DurationNs timeout_ns) {
     const TimestampNs now = MonotonicNowNs();
     if (impl_->lost) {
       if (!backoff_.Due(now)) {
-        if (now >= deadline) return ReadStatus::kTimeout;
-        std::this_thread::sleep_for(
-            std::chrono::nanoseconds(std::min(deadline, backoff_.DueAt()) - now));
+        if (!backoff_.SleepUntilDue(now, deadline)) return ReadStatus::kTimeout;
         continue;
       }
       if (!TryReconnect()) continue;

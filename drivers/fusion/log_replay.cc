@@ -10,6 +10,28 @@
 #include "core/common/log.h"
 
 namespace edgecarve {
+namespace {
+
+// Next() of both replayed logs: reads the next record of `inner` without
+// waiting (when pacing, the wait is the pacer's), shifts it onto the daemon
+// clock and holds it in *pending until it is due.
+template <typename Inner, typename Record>
+ReadStatus NextReplayed(Inner& inner, const LogReplayTiming& timing, ReplayPacer& pacer,
+                        std::optional<Record>* pending, Record* out, DurationNs timeout_ns) {
+  if (!*pending) {
+    Record r;
+    const ReadStatus st = inner.Next(&r, 0);
+    if (st != ReadStatus::kOk) return st;
+    r.time_ns += timing.shift_ns;
+    *pending = r;
+  }
+  if (timing.pace && !pacer.Due((*pending)->time_ns, timeout_ns)) return ReadStatus::kTimeout;
+  *out = **pending;
+  pending->reset();
+  return ReadStatus::kOk;
+}
+
+}  // namespace
 
 ReplayPacer::ReplayPacer() {
   fd_ = timerfd_create(CLOCK_REALTIME, TFD_NONBLOCK | TFD_CLOEXEC);
@@ -59,17 +81,7 @@ void ReplayedCandumpInput::Close() {
 }
 
 ReadStatus ReplayedCandumpInput::Next(CanFrame* frame, DurationNs timeout_ns) {
-  if (!pending_) {
-    CanFrame f;
-    const ReadStatus st = inner_.Next(&f, 0);
-    if (st != ReadStatus::kOk) return st;
-    f.time_ns += timing_.shift_ns;
-    pending_ = f;
-  }
-  if (timing_.pace && !pacer_.Due(pending_->time_ns, timeout_ns)) return ReadStatus::kTimeout;
-  *frame = *pending_;
-  pending_.reset();
-  return ReadStatus::kOk;
+  return NextReplayed(inner_, timing_, pacer_, &pending_, frame, timeout_ns);
 }
 
 ReplayedNmeaLogStream::ReplayedNmeaLogStream(const NmeaSerialOptions& options,
@@ -87,17 +99,7 @@ void ReplayedNmeaLogStream::Close() {
 }
 
 ReadStatus ReplayedNmeaLogStream::Next(GnssFix* fix, DurationNs timeout_ns) {
-  if (!pending_) {
-    GnssFix f;
-    const ReadStatus st = inner_.Next(&f, 0);
-    if (st != ReadStatus::kOk) return st;
-    f.time_ns += timing_.shift_ns;
-    pending_ = f;
-  }
-  if (timing_.pace && !pacer_.Due(pending_->time_ns, timeout_ns)) return ReadStatus::kTimeout;
-  *fix = *pending_;
-  pending_.reset();
-  return ReadStatus::kOk;
+  return NextReplayed(inner_, timing_, pacer_, &pending_, fix, timeout_ns);
 }
 
 std::optional<TimestampNs> FirstCandumpTime(const std::string& path,

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <string>
+#include <thread>
 
 #include "core/common/time.h"
 
@@ -41,6 +43,14 @@ class Backoff {
     due_ = now + delay_;
   }
   DurationNs CurrentDelay() const { return delay_; }
+  // For a blocking Read() of a lost device: sleeps until the next attempt is
+  // due or until `deadline`, whichever comes first. False, without sleeping,
+  // when the deadline has passed (the caller times out).
+  bool SleepUntilDue(TimestampNs now, TimestampNs deadline) const {
+    if (now >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min(deadline, due_) - now));
+    return true;
+  }
 
  private:
   BackoffOptions options_;

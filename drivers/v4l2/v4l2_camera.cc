@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstring>
 #include <sstream>
-#include <thread>
 
 #include "core/common/error.h"
 #include "core/common/log.h"
@@ -305,9 +304,7 @@ ReadStatus V4l2Camera::Read(Frame* frame, DurationNs timeout_ns) {
     const TimestampNs now = MonotonicNowNs();
     if (state_ == State::kLost) {
       if (!backoff_.Due(now)) {
-        if (now >= deadline) return ReadStatus::kTimeout;
-        std::this_thread::sleep_for(
-            std::chrono::nanoseconds(std::min(deadline, backoff_.DueAt()) - now));
+        if (!backoff_.SleepUntilDue(now, deadline)) return ReadStatus::kTimeout;
         continue;
       }
       if (!TryReconnect()) continue;

@@ -8,13 +8,12 @@
 #include <unistd.h>
 
 #include <fstream>
-#include <sstream>
 #include <thread>
 
-#include "core/mesh/mesh_topology.h"
 #include "core/mesh/ply.h"
 #include "tests/common/test_support.h"
 #include "tests/integration/daemon_process.h"
+#include "tests/integration/integration_support.h"
 
 namespace edgecarve {
 namespace {
@@ -22,6 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::BuiltProgram;
 using testing::ChildProcess;
+using testing::ParseManifold;
 using testing::RunCommand;
 
 constexpr DurationNs kSecond = kNanosPerSecond;
@@ -111,9 +111,7 @@ class DaemonReplayTest : public ::testing::Test {
   }
   std::string Ctl(const std::string& args, int* rc) const {
     std::string output;
-    *rc = RunCommand(
-        "'" + BuiltProgram("edgecarvectl").string() + "' --socket '" + Socket() + "' " + args,
-        &output);
+    *rc = testing::RunCtl(Socket(), args, &output);
     return output;
   }
 
@@ -126,35 +124,6 @@ class DaemonReplayTest : public ::testing::Test {
 testing::TempDir* DaemonReplayTest::drive_root_ = nullptr;
 fs::path* DaemonReplayTest::drive_ = nullptr;
 std::string DaemonReplayTest::why_;
-
-// Parses a PLY and checks its topology. `strict`: a 2-manifold (every edge in
-// at most two triangles, every vertex one fan). Mid-run live meshes are
-// checked for edges and orientation only, and a pinched vertex is recorded:
-// the live surface comes straight from Carver::ExtractLiveMesh
-// (core/carving), whose own tests own the vertex-fan invariant.
-TriangleMesh ParseManifold(const std::string& bytes, std::uint64_t* sequence = nullptr,
-                           bool strict = true) {
-  std::istringstream in(bytes);
-  PlyMetadata metadata;
-  TriangleMesh mesh = ReadPly(in, "reply", &metadata);
-  const TopologyReport topology = AnalyzeTopology(mesh);
-  if (strict) {
-    EXPECT_TRUE(topology.IsManifold()) << topology.Summary();
-  } else {
-    EXPECT_EQ(topology.non_manifold_edges, 0U) << topology.Summary();
-    EXPECT_EQ(topology.inconsistent_edges, 0U) << topology.Summary();
-    EXPECT_EQ(topology.invalid_indices, 0U) << topology.Summary();
-    if (topology.non_manifold_vertices > 0) {
-      ::testing::Test::RecordProperty("live_mesh_pinched_vertices",
-                                      static_cast<int>(topology.non_manifold_vertices));
-      std::fprintf(stderr, "note: live mesh from the back-end has %llu pinched vertices\n",
-                   static_cast<unsigned long long>(topology.non_manifold_vertices));
-    }
-  }
-  EXPECT_TRUE(metadata.origin.valid);  // the generated drive has a geodetic origin
-  if (sequence != nullptr) *sequence = metadata.sequence;
-  return mesh;
-}
 
 TEST_F(DaemonReplayTest, QueriesDuringTheRunSnapshotsAndSigterm) {
   WriteConfig("");
@@ -179,11 +148,8 @@ TEST_F(DaemonReplayTest, QueriesDuringTheRunSnapshotsAndSigterm) {
   int rc = 0;
   const std::string mesh_out = Ctl("mesh -o '" + (dir_ / "ctl.ply").string() + "'", &rc);
   ASSERT_EQ(rc, 0) << mesh_out;
-  {
-    std::ifstream in(dir_ / "ctl.ply", std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
-    EXPECT_GT(ParseManifold(bytes, nullptr, /*strict=*/false).triangles.size(), 0U);
-  }
+  const std::string ctl_ply = testing::ReadFile(dir_ / "ctl.ply");
+  EXPECT_GT(ParseManifold(ctl_ply, nullptr, /*strict=*/false).triangles.size(), 0U);
   // edgecarvectl stats and watch.
   const nlohmann::json stats = nlohmann::json::parse(Ctl("stats", &rc));
   EXPECT_EQ(rc, 0);
@@ -219,10 +185,8 @@ TEST_F(DaemonReplayTest, QueriesDuringTheRunSnapshotsAndSigterm) {
   const fs::path latest = dir_ / "state" / "latest.ply";
   ASSERT_TRUE(fs::is_symlink(latest));
   {
-    std::ifstream in(latest, std::ios::binary);
-    const std::string file((std::istreambuf_iterator<char>(in)), {});
     std::uint64_t sequence = 0;
-    ParseManifold(file, &sequence, /*strict=*/false);
+    ParseManifold(testing::ReadFile(latest), &sequence, /*strict=*/false);
     EXPECT_GE(sequence, 1U);
   }
 
@@ -237,11 +201,8 @@ TEST_F(DaemonReplayTest, QueriesDuringTheRunSnapshotsAndSigterm) {
   EXPECT_EQ(*status_code, 0) << daemon.Log();
   EXPECT_LT(took, 2 * kSecond);
   EXPECT_NE(fs::read_symlink(latest).string(), before);  // the final snapshot
-  {
-    std::ifstream in(latest, std::ios::binary);
-    const std::string file((std::istreambuf_iterator<char>(in)), {});
-    ParseManifold(file);  // the final map is a 2-manifold
-  }
+  // The final map is a 2-manifold.
+  ParseManifold(testing::ReadFile(latest));
   int snapshots = 0;
   for (const auto& entry : fs::directory_iterator(dir_ / "state")) {
     if (entry.path().filename().string().rfind("mesh-", 0) == 0) ++snapshots;
@@ -265,9 +226,7 @@ TEST_F(DaemonReplayTest, LosslessOnceProcessesEveryFrame) {
   EXPECT_NE(log.find("real-time factor"), std::string::npos);
   EXPECT_NE(log.find("mesh " + (dir_ / "state").string()), std::string::npos);
   EXPECT_NE(log.find("effective configuration"), std::string::npos);
-  std::ifstream in(dir_ / "state" / "latest.ply", std::ios::binary);
-  const std::string file((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_GT(ParseManifold(file).triangles.size(), 100U);
+  EXPECT_GT(ParseManifold(testing::ReadFile(dir_ / "state" / "latest.ply")).triangles.size(), 100U);
   // Replay also leaves every accepted front-end point beside the mesh.
   PlyMetadata points_metadata;
   const PlyPointCloud points =

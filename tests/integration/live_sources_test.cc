@@ -17,25 +17,19 @@
 // with only loopback: the GigE traffic cannot leave the machine.
 #include <arv.h>
 #include <gtest/gtest.h>
-#include <net/if.h>
 #include <nlohmann/json.hpp>
-#include <sched.h>
 #include <signal.h>
-#include <sys/ioctl.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <thread>
 
-#include "core/mesh/mesh_topology.h"
-#include "core/mesh/ply.h"
+#include "tests/common/private_network.h"
 #include "tests/common/test_support.h"
 #include "tests/integration/daemon_process.h"
+#include "tests/integration/integration_support.h"
 #include "tests/integration/live_drive_fixture.h"
 
 namespace edgecarve {
@@ -44,45 +38,15 @@ namespace {
 namespace fs = std::filesystem;
 using testing::BuiltProgram;
 using testing::ChildProcess;
-using testing::RunCommand;
 
 constexpr DurationNs kSecond = kNanosPerSecond;
 constexpr int kFrames = 60;  // 12 s of drive at 5 Hz
 constexpr double kFps = 5.0;
 
 std::string g_netns_error;
-const bool kPrivateNetwork = [] {
-  if (unshare(CLONE_NEWNET) != 0 && unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0) {
-    g_netns_error = std::string("unshare(CLONE_NEWNET): ") + std::strerror(errno);
-    return false;
-  }
-  const int s = socket(AF_INET, SOCK_DGRAM, 0);
-  ifreq ifr{};
-  std::strncpy(ifr.ifr_name, "lo", IFNAMSIZ - 1);
-  const bool up = s >= 0 && ioctl(s, SIOCGIFFLAGS, &ifr) == 0 &&
-                  (ifr.ifr_flags |= IFF_UP, ioctl(s, SIOCSIFFLAGS, &ifr) == 0);
-  if (s >= 0) close(s);
-  if (!up) g_netns_error = std::string("bringing lo up: ") + std::strerror(errno);
-  return up;
-}();
+const bool kPrivateNetwork = testing::EnterPrivateNetwork(&g_netns_error);
 
 DurationNs PeriodNs() { return static_cast<DurationNs>(1e9 / kFps); }
-
-// Strict 2-manifold check of a PLY (the final snapshot).
-TriangleMesh ParseManifold(const std::string& bytes) {
-  std::istringstream in(bytes);
-  PlyMetadata metadata;
-  TriangleMesh mesh = ReadPly(in, "snapshot", &metadata);
-  const TopologyReport topology = AnalyzeTopology(mesh);
-  EXPECT_TRUE(topology.IsManifold()) << topology.Summary();
-  EXPECT_TRUE(metadata.origin.valid);
-  return mesh;
-}
-
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
 
 class LiveSourcesTest : public ::testing::Test {
  protected:
@@ -111,9 +75,7 @@ class LiveSourcesTest : public ::testing::Test {
   }
   nlohmann::json Query(const std::string& what) const {
     std::string out;
-    const int rc = RunCommand("'" + BuiltProgram("edgecarvectl").string() + "' --socket '" +
-                                  Socket() + "' " + what + " 2>&1",
-                              &out);
+    const int rc = testing::RunCtl(Socket(), what + " 2>&1", &out);
     if (rc != 0) return nlohmann::json();
     try {
       return nlohmann::json::parse(out);
@@ -161,6 +123,42 @@ class LiveSourcesTest : public ::testing::Test {
     // The DBC problems are named by file:line when the daemon starts.
     EXPECT_NE(log.find(logs.dbc.string() + ":"), std::string::npos) << log;
   }
+  // Polls STATUS until the core is idle: frames_processed stopped moving and
+  // the frame queue is empty. *status: the last reply (kept when none came).
+  void WaitUntilIdle(nlohmann::json* status, ChildProcess& daemon) const {
+    std::uint64_t processed = 0;
+    for (int i = 0; i < 300 && daemon.Running(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      const nlohmann::json s = Query("status");
+      if (!s.is_object()) continue;
+      *status = s;
+      const std::uint64_t now = s["frames_processed"].get<std::uint64_t>();
+      const nlohmann::json stats = Query("stats");
+      if (now == processed && stats.is_object() && stats["queues"]["frames_depth"] == 0) break;
+      processed = now;
+    }
+  }
+  // How both camera runs end: one reconnect, the bad input reported, enough
+  // frames processed, then StopAndCheckMesh with more than 100 triangles.
+  struct RunEnd {
+    std::uint64_t frames_processed = 0;
+    std::uint64_t live_triangles = 0;
+    std::size_t triangles = 0;
+  };
+  RunEnd ExpectCameraRunEndAndStop(nlohmann::json& status, const nlohmann::json& stats,
+                                   const testing::LogFiles& logs, const std::string& log,
+                                   ChildProcess& daemon) const {
+    EXPECT_EQ(status["inputs"]["camera"]["reconnects"].get<int>(), 1) << status.dump();
+    EXPECT_NE(log.find("reconnected"), std::string::npos) << log;
+    ExpectBadInputReported(status, logs, log);
+    RunEnd end;
+    end.frames_processed = status["frames_processed"].get<std::uint64_t>();
+    EXPECT_GE(end.frames_processed, static_cast<std::uint64_t>(kFrames / 4)) << stats.dump();
+    end.live_triangles = status["mesh"]["triangles"].get<std::uint64_t>();
+    end.triangles = StopAndCheckMesh(daemon);
+    EXPECT_GT(end.triangles, 100u) << log;
+    return end;
+  }
   // SIGTERM, exit 0, final snapshot parses and is a 2-manifold; its triangles.
   std::size_t StopAndCheckMesh(ChildProcess& daemon) const {
     daemon.Signal(SIGTERM);
@@ -172,7 +170,8 @@ class LiveSourcesTest : public ::testing::Test {
     const fs::path latest = dir_ / "state" / "latest.ply";
     EXPECT_TRUE(fs::exists(latest)) << daemon.Log();
     if (!fs::exists(latest)) return 0;
-    const TriangleMesh mesh = ParseManifold(ReadFile(latest));
+    const TriangleMesh mesh =
+        testing::ParseManifold(testing::ReadFile(latest), nullptr, /*strict=*/true, "snapshot");
     return mesh.triangles.size();
   }
 
@@ -266,42 +265,25 @@ TEST_F(LiveSourcesTest, GigECameraWithCanAndNmeaLogsBuildsAManifoldMesh) {
                s["inputs"]["camera"]["reconnects"].get<int>() >= 1;
       },
       60 * kSecond, daemon);
-  std::uint64_t processed = 0;
-  for (int i = 0; i < 300 && daemon.Running(); ++i) {  // until the core is idle
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    const nlohmann::json s = Query("status");
-    if (!s.is_object()) continue;
-    status = s;
-    const std::uint64_t now = s["frames_processed"].get<std::uint64_t>();
-    const nlohmann::json stats = Query("stats");
-    if (now == processed && stats.is_object() && stats["queues"]["frames_depth"] == 0) break;
-    processed = now;
-  }
+  WaitUntilIdle(&status, daemon);
   ASSERT_TRUE(daemon.Running()) << daemon.Log();
   const nlohmann::json stats = Query("stats");
   const std::string log = daemon.Log();
   ASSERT_TRUE(status.is_object()) << log;
   const nlohmann::json& cam = status["inputs"]["camera"];
-  EXPECT_EQ(cam["reconnects"].get<int>(), 1) << status.dump();
   EXPECT_GT(cam["delivered"].get<std::uint64_t>(), delivered_at_loss) << "frames after reconnect";
-  EXPECT_NE(log.find("reconnected"), std::string::npos) << log;
-  ExpectBadInputReported(status, logs, log);
-  const std::uint64_t frames_processed = status["frames_processed"].get<std::uint64_t>();
-  EXPECT_GE(frames_processed, static_cast<std::uint64_t>(kFrames / 4)) << stats.dump();
-  const std::uint64_t live_triangles = status["mesh"]["triangles"].get<std::uint64_t>();
-  const std::size_t triangles = StopAndCheckMesh(daemon);
-  EXPECT_GT(triangles, 100u) << log;
+  const RunEnd end = ExpectCameraRunEndAndStop(status, stats, logs, log, daemon);
   std::printf(
       "gige: %llu frames delivered, %llu processed, %llu without pose, %llu stale, reconnects "
       "%d, device errors %d, incomplete %d; mesh %llu live / %zu final triangles; fusion %d "
       "outputs from %d fixes and %d CAN samples\n",
       static_cast<unsigned long long>(cam["delivered"].get<std::uint64_t>()),
-      static_cast<unsigned long long>(frames_processed),
+      static_cast<unsigned long long>(end.frames_processed),
       static_cast<unsigned long long>(stats["frames"]["dropped_no_pose"].get<std::uint64_t>()),
       static_cast<unsigned long long>(stats["frames"]["dropped_stale"].get<std::uint64_t>()),
       cam["reconnects"].get<int>(), cam["device_errors"].get<int>(),
-      cam["incomplete_frames"].get<int>(), static_cast<unsigned long long>(live_triangles),
-      triangles, status["inputs"]["fusion"]["outputs"].get<int>(),
+      cam["incomplete_frames"].get<int>(), static_cast<unsigned long long>(end.live_triangles),
+      end.triangles, status["inputs"]["fusion"]["outputs"].get<int>(),
       status["inputs"]["fusion"]["fixes_used"].get<int>(),
       status["inputs"]["can"]["odometry"].get<int>());
   if (fake != nullptr) g_object_unref(fake);
@@ -350,42 +332,25 @@ TEST_F(LiveSourcesTest, V4l2CameraWithCanAndNmeaLogsBuildsAManifoldMesh) {
   nlohmann::json status =
       WaitStatus([&](const nlohmann::json&) { return RealtimeNowNs() > drive_end + 2 * kSecond; },
                  60 * kSecond, daemon);
-  std::uint64_t processed = 0;
-  for (int i = 0; i < 300 && daemon.Running(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    const nlohmann::json s = Query("status");
-    if (!s.is_object()) continue;
-    status = s;
-    const std::uint64_t now = s["frames_processed"].get<std::uint64_t>();
-    const nlohmann::json stats = Query("stats");
-    if (now == processed && stats.is_object() && stats["queues"]["frames_depth"] == 0) break;
-    processed = now;
-  }
+  WaitUntilIdle(&status, daemon);
   ASSERT_TRUE(daemon.Running()) << daemon.Log();
   const nlohmann::json stats = Query("stats");
   const std::string log = daemon.Log();
   ASSERT_TRUE(status.is_object()) << log;
   const nlohmann::json& cam = status["inputs"]["camera"];
-  EXPECT_EQ(cam["reconnects"].get<int>(), 1) << status.dump();
   EXPECT_GE(cam["conversion_errors"].get<int>(), 2) << status.dump();  // the short buffers
   EXPECT_EQ(cam["bad_input"].get<int>(), cam["conversion_errors"].get<int>());
   EXPECT_NE(log.find("camera lost"), std::string::npos) << log;
-  EXPECT_NE(log.find("reconnected"), std::string::npos) << log;
-  ExpectBadInputReported(status, logs, log);
-  const std::uint64_t frames_processed = status["frames_processed"].get<std::uint64_t>();
-  EXPECT_GE(frames_processed, static_cast<std::uint64_t>(kFrames / 4)) << stats.dump();
-  const std::uint64_t live_triangles = status["mesh"]["triangles"].get<std::uint64_t>();
-  const std::size_t triangles = StopAndCheckMesh(daemon);
-  EXPECT_GT(triangles, 100u) << log;
+  const RunEnd end = ExpectCameraRunEndAndStop(status, stats, logs, log, daemon);
   std::printf(
       "v4l2: %llu frames delivered, %llu processed, %llu without pose, %llu stale, reconnects "
       "%d, wrong-size frames %d; mesh %llu live / %zu final triangles; fusion %d outputs\n",
       static_cast<unsigned long long>(cam["delivered"].get<std::uint64_t>()),
-      static_cast<unsigned long long>(frames_processed),
+      static_cast<unsigned long long>(end.frames_processed),
       static_cast<unsigned long long>(stats["frames"]["dropped_no_pose"].get<std::uint64_t>()),
       static_cast<unsigned long long>(stats["frames"]["dropped_stale"].get<std::uint64_t>()),
       cam["reconnects"].get<int>(), cam["conversion_errors"].get<int>(),
-      static_cast<unsigned long long>(live_triangles), triangles,
+      static_cast<unsigned long long>(end.live_triangles), end.triangles,
       status["inputs"]["fusion"]["outputs"].get<int>());
 }
 
@@ -395,7 +360,7 @@ TEST_F(LiveSourcesTest, UnusableDbcMappingFallsBackToGnssAndKeepsRunning) {
   testing::LogFiles logs = testing::WriteLogs(*drive_, dir_.path(), /*bad_input=*/false);
   const std::string raw = testing::WriteRawFrames(*drive_, dir_.path());
   {
-    std::string dbc = ReadFile(logs.dbc);
+    std::string dbc = testing::ReadFile(logs.dbc);
     const std::size_t at = dbc.find(" SG_ YawRate :");
     ASSERT_NE(at, std::string::npos);
     dbc.insert(at + 1, "x");  // "xSG_ YawRate": the line is no signal any more

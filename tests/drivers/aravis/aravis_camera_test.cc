@@ -10,18 +10,14 @@
 
 #include <arv.h>
 #include <gtest/gtest.h>
-#include <net/if.h>
 #include <opencv2/imgcodecs.hpp>
-#include <sched.h>
-#include <sys/ioctl.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
 #include <optional>
 
+#include "tests/common/private_network.h"
 #include "tests/common/test_support.h"
 #include "tests/drivers/pixel/drive_frames.h"
 
@@ -30,20 +26,7 @@ namespace {
 
 std::string g_netns_error;
 
-const bool kPrivateNetwork = [] {
-  if (unshare(CLONE_NEWNET) != 0 && unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0) {
-    g_netns_error = std::string("unshare(CLONE_NEWNET): ") + std::strerror(errno);
-    return false;
-  }
-  const int s = socket(AF_INET, SOCK_DGRAM, 0);
-  ifreq ifr{};
-  std::strncpy(ifr.ifr_name, "lo", IFNAMSIZ - 1);
-  const bool up = s >= 0 && ioctl(s, SIOCGIFFLAGS, &ifr) == 0 &&
-                  (ifr.ifr_flags |= IFF_UP, ioctl(s, SIOCSIFFLAGS, &ifr) == 0);
-  if (s >= 0) close(s);
-  if (!up) g_netns_error = std::string("bringing lo up: ") + std::strerror(errno);
-  return up;
-}();
+const bool kPrivateNetwork = testing::EnterPrivateNetwork(&g_netns_error);
 
 constexpr int kWidth = 320, kHeight = 240;
 
