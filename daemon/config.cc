@@ -3,10 +3,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -44,6 +46,46 @@ std::size_t EditDistance(const std::string& a, const std::string& b) {
     }
   }
   return row[b.size()];
+}
+
+// Offset of the first byte that breaks strict UTF-8 (no overlong forms,
+// surrogates or values above U+10FFFF), or npos when `s` is valid. String
+// values must be UTF-8: the YAML emitter cannot write other bytes back, so
+// the effective configuration would not parse to the same options.
+std::size_t InvalidUtf8Offset(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t n = 0;
+    std::uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      n = 1;
+      cp = c & 0x1Fu;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      n = 2;
+      cp = c & 0x0Fu;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      n = 3;
+      cp = c & 0x07u;
+    } else {
+      return i;
+    }
+    if (i + n >= s.size()) return i;
+    for (std::size_t k = 1; k <= n; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0u) != 0x80u) return i;
+      cp = (cp << 6) | (d & 0x3Fu);
+    }
+    if ((n == 2 && cp < 0x800) || (n == 3 && (cp < 0x10000 || cp > 0x10FFFF)) ||
+        (cp >= 0xD800 && cp <= 0xDFFF)) {
+      return i;
+    }
+    i += n + 1;
+  }
+  return std::string_view::npos;
 }
 
 const char* TypeName(bool*) { return "a boolean (true/false)"; }
@@ -103,6 +145,16 @@ class ParseVisitor {
     if (node->IsNull()) {
       value.clear();
     } else if (node->IsScalar()) {
+      // The offending bytes are not echoed: the message must stay printable.
+      if (const std::size_t bad = InvalidUtf8Offset(node->Scalar()); bad != std::string::npos) {
+        char byte[8];
+        std::snprintf(byte, sizeof byte, "0x%02x",
+                      static_cast<unsigned>(static_cast<unsigned char>(node->Scalar()[bad])));
+        context_.Error(node->Mark(), prefix_ + key,
+                       "the string is not valid UTF-8 (byte " + std::string(byte) + " at offset " +
+                           std::to_string(bad) + " of the value)");
+        return;
+      }
       value = node->Scalar();
     } else {
       context_.Error(node->Mark(), prefix_ + key, "expected a string");

@@ -48,8 +48,9 @@ struct CarverOptions {
   double retire_distance_m = 100.0;  // (m)
   double retire_bucket_m = 16.0;     // size of the vertex buckets scanned for retirement (m)
 
-  // Caps: new points are rejected (and counted) once the live triangulation
-  // holds this many points or cells.
+  // Caps on the live triangulation: new points are rejected (and counted)
+  // once it holds max_points points; no insertion, Steiner points included,
+  // takes it beyond max_cells cells (infinite cells included).
   std::uint64_t max_points = 5'000'000;
   std::uint64_t max_cells = 40'000'000;
 

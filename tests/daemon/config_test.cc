@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include "core/common/error.h"
 
@@ -111,6 +113,41 @@ TEST(ConfigTest, DuplicateKeysAndSyntaxErrorsAreRejected) {
             std::string::npos);
   EXPECT_NE(ErrorOf("server: [\n").find("YAML syntax error"), std::string::npos);
   EXPECT_NE(ErrorOf("- a\n- b\n").find("must be a mapping"), std::string::npos);
+}
+
+// Fuzz finding #9 (docs/RELIABILITY.md): a string value that is not UTF-8
+// was accepted, but EffectiveConfigYaml could not write it back unchanged.
+TEST(ConfigTest, StringsThatAreNotUtf8AreRejectedWithLineAndKey) {
+  const std::string error = ErrorOf("server:\n  socket_path: /tmp/a\xff.sock\n");
+  EXPECT_NE(error.find("test.yaml:2:16: server.socket_path: the string is not valid UTF-8 "
+                       "(byte 0xff at offset 6 of the value)"),
+            std::string::npos)
+      << error;
+  EXPECT_EQ(error.find('\xff'), std::string::npos) << "the bad byte is echoed";
+  // Nested sections, and every way of breaking UTF-8.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"\xc0\xaf", "0xc0"},          // overlong '/'
+      {"\xe0\x80\xaf", "0xe0"},      // overlong, 3 bytes
+      {"\xed\xa0\x80", "0xed"},      // surrogate U+D800
+      {"\xf4\x90\x80\x80", "0xf4"},  // above U+10FFFF
+      {"ab\x80", "0x80"},            // continuation byte alone
+      {"\xe2\x82", "0xe2"},          // cut short at the end
+      {"\xe2\x82x", "0xe2"},         // cut short by an ASCII byte
+  };
+  for (const auto& [bytes, first_bad] : cases) {
+    const std::string e = ErrorOf("sources:\n  replay:\n    path: /d/" + bytes + "\n");
+    EXPECT_NE(e.find("test.yaml:3:11: sources.replay.path: the string is not valid UTF-8 (byte " +
+                     first_bad),
+              std::string::npos)
+        << e;
+  }
+  // Valid UTF-8 of every length is accepted and round-trips.
+  const DaemonOptions o =
+      ParseConfig("server:\n  socket_group: gr\xc3\xbcn\xe2\x82\xac\xf0\x9f\x9a\x97\n", "t.yaml");
+  EXPECT_EQ(o.server.socket_group, "gr\xc3\xbcn\xe2\x82\xac\xf0\x9f\x9a\x97");
+  const std::string text = EffectiveConfigYaml(o);
+  EXPECT_EQ(ParseConfig(text, "effective").server.socket_group, o.server.socket_group);
+  EXPECT_EQ(EffectiveConfigYaml(ParseConfig(text, "effective")), text);
 }
 
 TEST(ConfigTest, EffectiveConfigRoundTrips) {

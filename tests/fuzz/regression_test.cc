@@ -180,9 +180,25 @@ TEST(FuzzFindings, PlyFrameCommentReadsBackOnlyWhenWritable) {
   EXPECT_THROW(ReadPly(control, "t.ply"), InputError);
 }
 
-// The open config finding (docs/RELIABILITY.md): strings that are not UTF-8
-// do not round-trip. UTF-8 ones must, which is what the fuzz body checks.
-TEST(FuzzFindings, ConfigUtf8StringsRoundTrip) {
+// Config finding #9 (docs/RELIABILITY.md): a string value that is not UTF-8
+// was accepted but did not round-trip through EffectiveConfigYaml. Such
+// values are now rejected with file:line:column and the key; UTF-8 ones must
+// round-trip, which the fuzz body checks on every input.
+TEST(FuzzFindings, ConfigStringsMustBeUtf8) {
+  for (const char* name : {"socket_path_not_utf8.yaml", "replay_path_overlong_utf8.yaml",
+                           "socket_group_surrogate.yaml"}) {
+    const std::filesystem::path file =
+        std::filesystem::path(EDGECARVE_FUZZ_DIR) / "regressions" / "config" / name;
+    ASSERT_TRUE(std::filesystem::exists(file)) << file;
+    try {
+      ParseConfig(ReadAll(file), name);
+      ADD_FAILURE() << name << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("the string is not valid UTF-8"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW(ParseConfig("server:\n  socket_path: /tmp/ab\xff.sock\n", "t.yaml"), InputError);
   const DaemonOptions options =
       ParseConfig("server:\n  socket_path: /tmp/caf\xc3\xa9.sock\n", "t.yaml");
   EXPECT_EQ(options.server.socket_path, "/tmp/caf\xc3\xa9.sock");

@@ -22,6 +22,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <thread>
@@ -293,7 +294,12 @@ TEST_F(LiveSourcesTest, GigECameraWithCanAndNmeaLogsBuildsAManifoldMesh) {
 
 std::vector<std::string> ShimEnv(const testing::LiveDrive& drive, const std::string& frames,
                                  TimestampNs epoch) {
+  // Under ASan the preloaded shim comes before the ASan runtime, which ASan
+  // refuses unless told (as in tests/drivers/v4l2/v4l2_shim_test.cc).
+  const char* asan = std::getenv("ASAN_OPTIONS");
   return {"LD_PRELOAD=" + std::string(FAKE_V4L2_SHIM_PATH),
+          "ASAN_OPTIONS=" + std::string(asan != nullptr ? std::string(asan) + ":" : "") +
+              "verify_asan_link_order=0",
           "FAKE_V4L2_PATH=/dev/video-fake0",
           "FAKE_V4L2_FORMAT=GREY",
           "FAKE_V4L2_WIDTH=" + std::to_string(drive.intrinsics.width),

@@ -1,37 +1,67 @@
 #!/usr/bin/env bash
-# Soak test (docs/RELIABILITY.md): edgecarved in real-time replay over a long
-# generated drive, with socket clients querying meshes and stats and a
-# watcher throughout; samples RSS, file descriptors, threads and frame counts
-# every few seconds; at the end checks every snapshot on disk (parseable,
+# Soak test (docs/RELIABILITY.md): edgecarved replaying a long generated
+# drive, with socket clients querying meshes and stats and a watcher
+# throughout; samples RSS, file descriptors, threads and frame counts every
+# few seconds; at the end checks every snapshot on disk (parseable,
 # edge-manifold, consistently oriented, finite) and prints a summary.
 #
-#   tests/reliability/soak.sh [minutes]          default 25
+#   tests/reliability/soak.sh [minutes]              real time, default 25 min
+#   tests/reliability/soak.sh --rate max [frames]    as fast as the core goes,
+#                                                    default 10000 frames (10 km)
 # Environment: EDGECARVE_BUILD_DIR (default <repo>/build), SOAK_DIR (default
-# /tmp/edgecarve-soak; the drive is generated there once and reused),
+# /tmp/edgecarve-soak; each drive is generated there once and reused),
 # SOAK_PERIOD_S (sampling period, default 5).
-# The drive: 2 frames/s at 2 m/s (1 m between frames, as the test drives at
-# 10 Hz and 10 m/s), junction turns, enough frames for the duration.
+# Real time: 2 frames/s at 2 m/s (1 m between frames, as the test drives at
+# 10 Hz and 10 m/s), junction turns, enough frames for the duration; stops
+# after the given minutes. --rate max: the issue's soak, a drive of `frames`
+# at 10 Hz and 10 m/s (1 m between frames, the same turns), replayed with
+# --rate max (lossless) until the daemon reports the replay finished; the
+# clients keep querying until then and for a few samples after.
 # Exit status 0 when the daemon survived, exited 0 and every snapshot was sound.
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="${EDGECARVE_BUILD_DIR:-$repo/build}"
-minutes="${1:-25}"
+rate=realtime
+if [[ "${1:-}" == "--rate" ]]; then
+  rate="${2:-}"
+  shift 2
+fi
 soak="${SOAK_DIR:-/tmp/edgecarve-soak}"
 period="${SOAK_PERIOD_S:-5}"
-fps=2
-frames=$((minutes * 60 * fps + 120))
 py=/usr/bin/python3 # Debian's, standard library only
+case "$rate" in
+  realtime)
+    minutes="${1:-25}"
+    fps=2
+    frames=$((minutes * 60 * fps + 120))
+    drive_name=drive
+    ;;
+  max)
+    frames="${1:-10000}"
+    fps=10
+    minutes=$((frames / fps / 60 + 1)) # sensor time; the replay takes less
+    drive_name="drive-max"
+    ;;
+  *)
+    echo "usage: $0 [minutes] | --rate max [frames]" >&2
+    exit 2
+    ;;
+esac
 
 mkdir -p "$soak"
-drive_root="$soak/drive"
-if [[ ! -f "$soak/drive.frames" || "$(cat "$soak/drive.frames")" -lt "$frames" ]]; then
-  rm -rf "$drive_root"
+drive_root="$soak/$drive_name"
+# A longer drive than needed is fine in real time (the run stops by the
+# clock); --rate max replays the whole drive, so it must match exactly.
+if [[ ! -f "$soak/$drive_name.frames" ]] ||
+  { [[ $rate == realtime ]] && (($(cat "$soak/$drive_name.frames") < frames)); } ||
+  { [[ $rate == max ]] && (($(cat "$soak/$drive_name.frames") != frames)); }; then
+  rm -rf "$drive_root" "$soak/$drive_name.frames"
   echo "soak: generating $frames frames into $drive_root"
-  "$build/bin/edgecarve-sim" --out "$drive_root" --frames "$frames" --fps "$fps" --speed 2 \
+  "$build/bin/edgecarve-sim" --out "$drive_root" --frames "$frames" --fps "$fps" --speed "$fps" \
     --width 620 --height 188 --fx 360 --fy 360 --cx 310 --cy 94 --no-lidar --no-gt-mesh \
     --supersampling 1 --seed 5 --path turns --quiet
-  echo "$frames" >"$soak/drive.frames"
+  echo "$frames" >"$soak/$drive_name.frames"
 fi
 drive="$(dirname "$(find "$drive_root" -type d -name image_00 | head -1)")"
 run="$soak/run-$(date -u +%Y%m%dT%H%M%SZ)"
@@ -43,7 +73,7 @@ snapshots: {period_s: 10, keep: 5}
 EOF
 
 "$build/bin/edgecarved" --config "$run/c.yaml" --replay "$drive" --state-dir "$run/state" \
-  --socket "$sock" --rate realtime >"$run/daemon.log" 2>&1 &
+  --socket "$sock" --rate "$rate" >"$run/daemon.log" 2>&1 &
 pid=$!
 children=()
 cleanup() {
@@ -54,26 +84,41 @@ trap cleanup EXIT
 for _ in $(seq 200); do [[ -S "$sock" ]] && break; sleep 0.1; done
 ctl=("$build/bin/edgecarvectl" --socket "$sock")
 
-# Clients throughout: a full mesh every 3 s, a 30 m crop every second, a watcher.
+# Clients throughout: a full mesh every 3 s, a 30 m crop every second, a
+# watcher. edgecarvectl prints each reply's MESH header on stderr (counted).
 (while kill -0 "$pid" 2>/dev/null; do
-  "${ctl[@]}" mesh -o "$run/client-mesh.ply" >/dev/null 2>>"$run/client-errors.log" ||
+  "${ctl[@]}" mesh -o "$run/client-mesh.ply" >/dev/null 2>>"$run/client-mesh.log" ||
     echo "mesh failed $(date +%s)" >>"$run/client-errors.log"
   sleep 3
 done) &
 children+=($!)
 (while kill -0 "$pid" 2>/dev/null; do
-  "${ctl[@]}" mesh --center 0,0,0 --radius 30 -o /dev/null >/dev/null 2>>"$run/client-errors.log" ||
+  "${ctl[@]}" mesh --center 0,0,0 --radius 30 -o /dev/null >/dev/null 2>>"$run/client-crop.log" ||
     echo "crop failed $(date +%s)" >>"$run/client-errors.log"
   sleep 1
 done) &
 children+=($!)
-("${ctl[@]}" watch -x $((minutes * 60 + 60)) >"$run/watch.log" 2>&1 || true) &
+("${ctl[@]}" watch -x $((minutes * 60 + 600)) >"$run/watch.log" 2>&1 || true) &
 children+=($!)
 
 echo "t_s,rss_kb,hwm_kb,fds,threads,taken,processed,dropped_stale,dropped_no_pose,points,cells,triangles,retired_chunks,snapshots,snapshot_failures,state" >"$run/samples.csv"
 start=$(date +%s)
 end=$((start + minutes * 60))
-while kill -0 "$pid" 2>/dev/null && (($(date +%s) < end)); do
+finished_at=""
+after_finish=4 # samples taken after a --rate max replay finished
+# Every snapshot seen at a sample is copied (latest.ply at that moment) and
+# checked at the end, not only the few the daemon keeps.
+mkdir -p "$run/seen"
+last_seen=""
+while kill -0 "$pid" 2>/dev/null; do
+  if [[ $rate == realtime ]]; then
+    (($(date +%s) < end)) || break
+  elif [[ -n $finished_at ]]; then
+    ((after_finish-- > 0)) || break
+  elif (($(date +%s) > end + 3600)); then
+    echo "soak: the replay did not finish within its sensor time + 1 h" >&2
+    break
+  fi
   stats="$("${ctl[@]}" stats 2>/dev/null || echo '{}')"
   state="$("${ctl[@]}" status 2>/dev/null | jq -r '.state // "?"' || echo '?')"
   rss=$(awk '/^VmRSS:/{print $2}' "/proc/$pid/status")
@@ -84,6 +129,15 @@ while kill -0 "$pid" 2>/dev/null && (($(date +%s) < end)); do
                 .map.points, .map.cells, .map.triangles, .map.retired_chunks,
                 .snapshots.written, .snapshots.failures] | map(. // "") | join(",")' <<<"$stats")
   echo "$(($(date +%s) - start)),$rss,$hwm,$fds,$threads,$row,$state" >>"$run/samples.csv"
+  target="$(readlink "$run/state/latest.ply" 2>/dev/null || true)"
+  if [[ -n $target && $target != "$last_seen" ]] &&
+    cp -L "$run/state/latest.ply" "$run/seen/$(basename "$target")" 2>/dev/null; then
+    last_seen=$target
+  fi
+  if [[ $rate == max && -z $finished_at && $state == finished ]]; then
+    finished_at=$(($(date +%s) - start))
+    echo "soak: replay finished after $finished_at s"
+  fi
   sleep "$period"
 done
 alive=0
@@ -95,9 +149,10 @@ for c in "${children[@]}"; do kill "$c" 2>/dev/null || true; done
 trap - EXIT
 
 # Every snapshot on disk, and the final one, must be sound.
-"$py" - "$run" "$alive" "$rc" <<'EOF'
+"$py" - "$run" "$alive" "$rc" "$rate" "$frames" "$finished_at" <<'EOF'
 import csv, os, struct, sys
-run, alive, rc = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+run, alive, rc, rate, frames = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], int(sys.argv[5])
+finished_at = float(sys.argv[6]) if sys.argv[6] else None
 
 def check_ply(path):
     with open(path, "rb") as f:
@@ -147,6 +202,18 @@ for n in names:
     except Exception as e:  # noqa
         ok = False
         print(f"soak: {n}: BAD: {e}")
+seen_dir = os.path.join(run, "seen")
+seen = sorted(os.listdir(seen_dir))
+seen_bad = 0
+for n in seen:
+    try:
+        check_ply(os.path.join(seen_dir, n))
+        os.remove(os.path.join(seen_dir, n))  # sound: not kept (disk)
+    except Exception as e:  # noqa
+        ok = False
+        seen_bad += 1
+        print(f"soak: seen/{n}: BAD (kept): {e}")
+print(f"soak: {len(seen)} snapshots copied during the run, {len(seen) - seen_bad} sound")
 rows = list(csv.DictReader(open(os.path.join(run, "samples.csv"))))
 def col(k): return [float(r[k]) for r in rows if r[k] not in ("", None)]
 rss, fds, thr = col("rss_kb"), col("fds"), col("threads")
@@ -162,13 +229,34 @@ for i in range(0, len(t) - 1, max(1, len(t) // 8)):
     j = min(len(t) - 1, i + max(1, len(t) // 8))
     if t[j] > t[i]: rates.append((taken[j] - taken[i]) / (t[j] - t[i]))
 print("soak: frames taken/s per eighth: " + ", ".join(f"{r:.2f}" for r in rates))
+# Per eighth of the samples: the largest RSS and the map size at its end.
+eighths = [rows[k * len(rows) // 8:(k + 1) * len(rows) // 8] for k in range(8)]
+# The minimum is the floor between replies; the maximum includes the
+# full-map MESH replies in flight (encoded per request).
+print("soak: RSS min per eighth (MB): " + ", ".join(
+    f"{min(float(r['rss_kb']) for r in e) / 1024:.1f}" for e in eighths if e))
+print("soak: RSS max per eighth (MB): " + ", ".join(
+    f"{max(float(r['rss_kb']) for r in e) / 1024:.1f}" for e in eighths if e))
+print("soak: triangles at the end of each eighth: " + ", ".join(
+    e[-1]["triangles"] or "?" for e in eighths if e))
+hwm = col("hwm_kb")
+print(f"soak: VmHWM at the end {hwm[-1] / 1024:.1f} MB" if hwm else "soak: no VmHWM")
+if rate == "max":
+    print(f"soak: --rate max, {frames} frames; replay finished after "
+          + (f"{finished_at:.0f} s" if finished_at is not None else "NOT (never reported)"))
 last = rows[-1]
 print(f"soak: last sample: {dict(last)}")
-errors = os.path.join(run, "client-errors.log")
-# The file also holds edgecarvectl's MESH header lines (stderr); failures say "failed".
-nerr = sum(1 for l in open(errors) if " failed " in l) if os.path.exists(errors) else 0
+def count(name, needle):
+    path = os.path.join(run, name)
+    return sum(1 for l in open(path, errors="replace") if needle in l) if os.path.exists(path) else 0
+served_full = count("client-mesh.log", '"class":"MESH"')
+served_crop = count("client-crop.log", '"class":"MESH"')
+nerr = count("client-errors.log", " failed ")
+print(f"soak: clients served {served_full} full meshes, {served_crop} crops; "
+      f"{count('watch.log', 'SNAPSHOT')} SNAPSHOT events watched")
 print(f"soak: client failures {nerr}; daemon alive at the end {bool(alive)}, exit status {rc}")
-sys.exit(0 if ok and alive and rc == 0 and nerr == 0 else 1)
+finished_ok = rate != "max" or finished_at is not None
+sys.exit(0 if ok and alive and rc == 0 and nerr == 0 and finished_ok else 1)
 EOF
 status=$?
 grep -E "summary" "$run/daemon.log" | sed 's/^/soak: daemon /' || true

@@ -1,0 +1,4 @@
+state_dir: /tmp/edgecarve-replay
+sources:
+  replay:
+    path: /data/À¯..À¯etc

@@ -1,0 +1,2 @@
+server:
+  socket_group: "edgeí €carve"
