@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
   int ich = 1;
   double threshold = -1.0;
   int retire = 1;
-  int max_rays = -1;  // -1: the library default
+  int max_rays = -1;       // -1: the library default
   std::string input_path;  // replay exported back-end input instead of the synthetic drive
   int artifacts_every = 0;
   int report_every = 100;
@@ -87,8 +87,20 @@ int main(int argc, char** argv) {
   double rate_hz = 10.0;
   int min_views = 5;
   int max_views = 10;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  const char* usage =
+      "usage: edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]\n"
+      "  [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]\n"
+      "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n";
+  for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
+    if (key == "--help" || key == "-h") {
+      std::fputs(usage, stdout);
+      return 0;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "%s needs a value\n%s", key.c_str(), usage);
+      return 2;
+    }
     const char* value = argv[i + 1];
     if (key == "--keyframes")
       keyframes = std::atoi(value);
@@ -115,7 +127,7 @@ int main(int argc, char** argv) {
     else if (key == "--views") {
       if (std::sscanf(value, "%d-%d", &min_views, &max_views) != 2) return 2;
     } else {
-      std::fprintf(stderr, "unknown option %s\n", key.c_str());
+      std::fprintf(stderr, "unknown option %s\n%s", key.c_str(), usage);
       return 2;
     }
   }
