@@ -274,7 +274,9 @@ Cell Carver::Impl::UndoInsertion(Vertex v) {
     c->info() = carving_internal::CellInfo();
     c->info().id = next_cell_id_++;
     if (dt_.is_infinite(c)) continue;
-    for (int i = 0; i < 4; ++i) {
+    // Undoing one of the first insertions can lower the dimension, and a
+    // lower-dimensional cell has dimension + 1 vertices.
+    for (int i = 0; i <= dt_.dimension(); ++i) {
       if (c->vertex(i)->info().near_retired) c->info().flags |= kLocked;
     }
   }

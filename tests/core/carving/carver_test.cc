@@ -133,7 +133,9 @@ TEST(Carver, PointsInCarvedSpaceAreShrunkOrDeferredNeverLost) {
 // insertions and the insertion that would cross it included; points beyond
 // it are counted, and the votes and the manifold stay right.
 TEST(Carver, CellCapIsNeverExceeded) {
-  for (const std::uint64_t cap : {std::uint64_t{1500}, std::uint64_t{3000}}) {
+  // 6: the first tetrahedron's cells (1 finite + 4 infinite) and one more;
+  // undoing the next insertion takes the triangulation down a dimension.
+  for (const std::uint64_t cap : {std::uint64_t{6}, std::uint64_t{1500}, std::uint64_t{3000}}) {
     CarverOptions o = SmallOptions();
     o.max_cells = cap;
     Carver carver(o);
@@ -149,7 +151,9 @@ TEST(Carver, CellCapIsNeverExceeded) {
     ASSERT_EQ(carver.CheckInvariants(), "") << cap;
     const CarverStats t = carver.totals();
     EXPECT_GT(t.rejected_cap, 0U) << cap;
-    EXPECT_GT(t.points_inserted, 0U) << cap;
+    if (cap >= 1500) {
+      EXPECT_GT(t.points_inserted, 0U) << cap;
+    }
     EXPECT_EQ(t.points_received, t.points_inserted + t.rejected_cap + t.rejected_locked +
                                      t.rejected_no_rays + t.rejected_duplicate +
                                      t.rejected_outside + t.deferred_dropped + t.pending_points);
