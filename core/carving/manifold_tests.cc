@@ -9,8 +9,6 @@ namespace {
 bool InO(Cell c) { return (c->info().flags & kInO) != 0; }
 }  // namespace
 
-// Short-circuited single-tetrahedron test: the count F of facet neighbours
-// on the other side decides which vertex or edge must be checked.
 std::uint32_t IncidentCellCount(const Dt& dt, Vertex v, std::uint64_t topology_epoch) {
   VertexInfo& info = v->info();
   if (info.cell_count_epoch != topology_epoch) {
@@ -22,6 +20,8 @@ std::uint32_t IncidentCellCount(const Dt& dt, Vertex v, std::uint64_t topology_e
   return info.cell_count;
 }
 
+// Short-circuited single-tetrahedron test: the count F of facet neighbours
+// on the other side decides which vertex or edge must be checked.
 bool SingleCellTest(const Dt& dt, Cell c, bool adding, std::uint64_t topology_epoch) {
   auto other = [&](Cell d) { return adding ? InO(d) : !InO(d); };
   int f = 0;
