@@ -22,59 +22,10 @@ namespace fs = std::filesystem;
 using testing::BuiltProgram;
 using testing::ChildProcess;
 using testing::ParseManifold;
+using testing::RawClient;
 using testing::RunCommand;
 
 constexpr DurationNs kSecond = kNanosPerSecond;
-
-// Raw client: connect, read the banner, send one request, read one line (+ bytes).
-class RawClient {
- public:
-  explicit RawClient(const std::string& path) {
-    fd_ = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    sockaddr_un address{};
-    address.sun_family = AF_UNIX;
-    std::snprintf(address.sun_path, sizeof address.sun_path, "%s", path.c_str());
-    connected_ = connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
-    timeval timeout{10, 0};
-    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  }
-  ~RawClient() { close(fd_); }
-  bool Connected() const { return connected_; }
-  std::string Line() {
-    while (true) {
-      const std::size_t newline = buffer_.find('\n');
-      if (newline != std::string::npos) {
-        std::string line = buffer_.substr(0, newline);
-        buffer_.erase(0, newline + 1);
-        return line;
-      }
-      if (!Fill()) return {};
-    }
-  }
-  std::string Bytes(std::size_t n) {
-    while (buffer_.size() < n) {
-      if (!Fill()) return {};
-    }
-    std::string bytes = buffer_.substr(0, n);
-    buffer_.erase(0, n);
-    return bytes;
-  }
-  void Send(const std::string& text) {
-    [[maybe_unused]] ssize_t n = send(fd_, text.data(), text.size(), MSG_NOSIGNAL);
-  }
-
- private:
-  bool Fill() {
-    char chunk[65536];
-    const ssize_t n = recv(fd_, chunk, sizeof chunk, 0);
-    if (n <= 0) return false;
-    buffer_.append(chunk, static_cast<std::size_t>(n));
-    return true;
-  }
-  int fd_ = -1;
-  bool connected_ = false;
-  std::string buffer_;
-};
 
 class DaemonReplayTest : public ::testing::Test {
  protected:

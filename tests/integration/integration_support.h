@@ -1,9 +1,13 @@
-// Helpers shared by the edgecarved end-to-end tests in this folder: running
+// Helpers shared by the edgecarved end-to-end tests: a raw socket client, running
 // edgecarvectl against the daemon's socket, reading a file whole and checking
 // a PLY from the daemon. Header-only (GoogleTest assertions inside).
 #pragma once
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
@@ -18,6 +22,75 @@
 #include "tests/common/test_support.h"
 
 namespace edgecarve::testing {
+
+// Raw client with a receive timeout: every call returns (empty on failure).
+class RawClient {
+ public:
+  explicit RawClient(const std::string& path, int timeout_s = 10) {
+    fd_ = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::snprintf(address.sun_path, sizeof address.sun_path, "%s", path.c_str());
+    connected_ = connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+    timeval timeout{timeout_s, 0};
+    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+    setsockopt(fd_, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
+  }
+  ~RawClient() {
+    if (fd_ >= 0) close(fd_);
+  }
+  RawClient(const RawClient&) = delete;
+  RawClient& operator=(const RawClient&) = delete;
+  bool Connected() const { return connected_; }
+  int Fd() const { return fd_; }
+  std::string Line() {
+    while (true) {
+      const std::size_t newline = buffer_.find('\n');
+      if (newline != std::string::npos) {
+        std::string line = buffer_.substr(0, newline);
+        buffer_.erase(0, newline + 1);
+        return line;
+      }
+      if (!Fill()) return {};
+    }
+  }
+  std::string Bytes(std::size_t n) {
+    while (buffer_.size() < n) {
+      if (!Fill()) return {};
+    }
+    std::string bytes = buffer_.substr(0, n);
+    buffer_.erase(0, n);
+    return bytes;
+  }
+  bool Send(const std::string& text) {
+    std::size_t sent = 0;
+    while (sent < text.size()) {
+      const ssize_t n = send(fd_, text.data() + sent, text.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) return false;
+      sent += static_cast<std::size_t>(n);
+    }
+    return true;
+  }
+  // One JSON reply to a request (null on failure or non-JSON).
+  nlohmann::json Ask(const std::string& request) {
+    if (!Send(request)) return nullptr;
+    const std::string line = Line();
+    nlohmann::json reply = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    return reply.is_discarded() ? nlohmann::json() : reply;
+  }
+
+ private:
+  bool Fill() {
+    char chunk[65536];
+    const ssize_t n = recv(fd_, chunk, sizeof chunk, 0);
+    if (n <= 0) return false;
+    buffer_.append(chunk, static_cast<std::size_t>(n));
+    return true;
+  }
+  int fd_ = -1;
+  bool connected_ = false;
+  std::string buffer_;
+};
 
 // `edgecarvectl --socket SOCKET ARGS` (ARGS: shell words, may redirect); its
 // exit status, the output in *output.

@@ -1,4 +1,4 @@
-// Helpers for the reliability tests: a raw socket client, a running daemon
+// Helpers for the reliability tests: a running daemon
 // with its socket, /proc readings and PLY checks. Header-only, because only
 // the tests in this folder use it.
 #pragma once
@@ -22,6 +22,7 @@
 #include "core/mesh/ply.h"
 #include "tests/common/test_support.h"
 #include "tests/integration/daemon_process.h"
+#include "tests/integration/integration_support.h"
 
 namespace edgecarve::reliability {
 
@@ -29,74 +30,8 @@ namespace fs = std::filesystem;
 inline constexpr DurationNs kSecond = kNanosPerSecond;
 inline constexpr DurationNs kMs = kNanosPerMilli;
 
-// Raw client with a receive timeout: every call returns (empty on failure).
-class RawClient {
- public:
-  explicit RawClient(const std::string& path, int timeout_s = 10) {
-    fd_ = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    sockaddr_un address{};
-    address.sun_family = AF_UNIX;
-    std::snprintf(address.sun_path, sizeof address.sun_path, "%s", path.c_str());
-    connected_ = connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
-    timeval timeout{timeout_s, 0};
-    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-    setsockopt(fd_, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
-  }
-  ~RawClient() {
-    if (fd_ >= 0) close(fd_);
-  }
-  RawClient(const RawClient&) = delete;
-  RawClient& operator=(const RawClient&) = delete;
-  bool Connected() const { return connected_; }
-  int Fd() const { return fd_; }
-  std::string Line() {
-    while (true) {
-      const std::size_t newline = buffer_.find('\n');
-      if (newline != std::string::npos) {
-        std::string line = buffer_.substr(0, newline);
-        buffer_.erase(0, newline + 1);
-        return line;
-      }
-      if (!Fill()) return {};
-    }
-  }
-  std::string Bytes(std::size_t n) {
-    while (buffer_.size() < n) {
-      if (!Fill()) return {};
-    }
-    std::string bytes = buffer_.substr(0, n);
-    buffer_.erase(0, n);
-    return bytes;
-  }
-  bool Send(const std::string& text) {
-    std::size_t sent = 0;
-    while (sent < text.size()) {
-      const ssize_t n = send(fd_, text.data() + sent, text.size() - sent, MSG_NOSIGNAL);
-      if (n <= 0) return false;
-      sent += static_cast<std::size_t>(n);
-    }
-    return true;
-  }
-  // One JSON reply to a request (null on failure or non-JSON).
-  nlohmann::json Ask(const std::string& request) {
-    if (!Send(request)) return nullptr;
-    const std::string line = Line();
-    nlohmann::json reply = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    return reply.is_discarded() ? nlohmann::json() : reply;
-  }
-
- private:
-  bool Fill() {
-    char chunk[65536];
-    const ssize_t n = recv(fd_, chunk, sizeof chunk, 0);
-    if (n <= 0) return false;
-    buffer_.append(chunk, static_cast<std::size_t>(n));
-    return true;
-  }
-  int fd_ = -1;
-  bool connected_ = false;
-  std::string buffer_;
-};
+// The raw socket client is shared with the other end-to-end tests.
+using testing::RawClient;
 
 // Connects, reads the banner and asks one request; null on any failure.
 inline nlohmann::json Query(const std::string& socket_path, const std::string& request,
