@@ -1,6 +1,7 @@
 #include "drivers/replay/key_value_file.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -8,6 +9,24 @@
 #include "core/common/error.h"
 
 namespace edgecarve {
+
+bool ParseNumberList(const std::string& text, bool finite_only, std::vector<double>* numbers,
+                     std::string* bad_token) {
+  std::istringstream tokens(text);
+  std::string token;
+  while (tokens >> token) {
+    char* end = nullptr;
+    errno = 0;
+    const double value = std::strtod(token.c_str(), &end);
+    if (end != token.c_str() + token.size() || errno == ERANGE ||
+        (finite_only && !std::isfinite(value))) {
+      *bad_token = token;
+      return false;
+    }
+    numbers->push_back(value);
+  }
+  return true;
+}
 
 KeyValueFile KeyValueFile::Read(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -36,17 +55,10 @@ std::vector<double> KeyValueFile::Numbers(const std::string& key, std::size_t co
     throw InputError(path_.string(), "missing calibration key '" + key + "'");
   }
   const std::string where = FileLine(path_.string(), it->second.line);
-  std::istringstream tokens(it->second.value);
   std::vector<double> numbers;
   std::string token;
-  while (tokens >> token) {
-    char* end = nullptr;
-    errno = 0;
-    const double value = std::strtod(token.c_str(), &end);
-    if (end != token.c_str() + token.size() || errno == ERANGE) {
-      throw InputError(where, "'" + key + "' has a non-numeric value '" + token + "'");
-    }
-    numbers.push_back(value);
+  if (!ParseNumberList(it->second.value, /*finite_only=*/false, &numbers, &token)) {
+    throw InputError(where, "'" + key + "' has a non-numeric value '" + token + "'");
   }
   if (numbers.size() != count) {
     throw InputError(where, "'" + key + "' has " + std::to_string(numbers.size()) +

@@ -10,6 +10,13 @@
 
 namespace edgecarve {
 
+// Appends the whitespace-separated numbers of `text` to *numbers. A token is
+// a number when strtod reads all of it within the range of double (and, with
+// `finite_only`, it is neither inf nor nan); at the first token that is not,
+// returns false with it in *bad_token.
+bool ParseNumberList(const std::string& text, bool finite_only, std::vector<double>* numbers,
+                     std::string* bad_token);
+
 class KeyValueFile {
  public:
   // Throws InputError when the file cannot be read or a line has no ':'.

@@ -29,17 +29,10 @@ std::vector<std::string> ReadLines(const fs::path& path) {
 
 std::vector<double> ParseNumbers(const std::string& line, std::size_t count,
                                  const std::string& where) {
-  std::istringstream tokens(line);
   std::vector<double> numbers;
   std::string token;
-  while (tokens >> token) {
-    char* end = nullptr;
-    errno = 0;
-    const double value = std::strtod(token.c_str(), &end);
-    if (end != token.c_str() + token.size() || errno == ERANGE || !std::isfinite(value)) {
-      throw InputError(where, "not a finite number: '" + token + "'");
-    }
-    numbers.push_back(value);
+  if (!ParseNumberList(line, /*finite_only=*/true, &numbers, &token)) {
+    throw InputError(where, "not a finite number: '" + token + "'");
   }
   if (numbers.size() != count) {
     throw InputError(where, "has " + std::to_string(numbers.size()) + " numbers, expected " +

@@ -3,13 +3,16 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
-#include <tuple>
+#include <iterator>
 #include <utility>
 #include <vector>
 
 #include "core/common/error.h"
+#include "tests/common/test_support.h"
 
 namespace edgecarve {
 namespace {
@@ -190,66 +193,272 @@ TEST(ConfigTest, MissingFileIsAnInputError) {
 namespace edgecarve {
 namespace {
 
-// Data members of `struct name { ... };` in a header: statements ending in ';'
-// at the struct's top level that are not functions.
-int CountMembers(const std::string& header_path, const std::string& name) {
-  std::ifstream in(header_path);
-  std::string text((std::istreambuf_iterator<char>(in)), {});
+// `text` without its // and /* */ comments; string and character literals
+// are kept whole, so a "//" inside a default value is not taken for a comment.
+std::string WithoutComments(const std::string& text) {
   std::string code;
-  for (std::size_t i = 0; i < text.size(); ++i) {  // strip // comments
+  for (std::size_t i = 0; i < text.size(); ++i) {
     if (text.compare(i, 2, "//") == 0) {
       while (i < text.size() && text[i] != '\n') ++i;
+    } else if (text.compare(i, 2, "/*") == 0) {
+      i = std::min(text.find("*/", i + 2), text.size() - 2) + 1;
+      continue;
+    } else if (text[i] == '"') {
+      const std::size_t start = i;
+      for (++i; i < text.size() && text[i] != '"'; ++i) {
+        if (text[i] == '\\') ++i;
+      }
+      code += text.substr(start, i - start);
     }
     if (i < text.size()) code += text[i];
   }
+  return code;
+}
+
+// The trailing identifier of a declarator such as "const int* name".
+std::string DeclaredName(const std::string& declarator) {
+  std::size_t end = declarator.size();
+  while (end > 0 && !(std::isalnum(static_cast<unsigned char>(declarator[end - 1])) ||
+                      declarator[end - 1] == '_')) {
+    --end;
+  }
+  std::size_t begin = end;
+  while (begin > 0 && (std::isalnum(static_cast<unsigned char>(declarator[begin - 1])) ||
+                       declarator[begin - 1] == '_')) {
+    --begin;
+  }
+  return declarator.substr(begin, end - begin);
+}
+
+// Names of the data members one top-level statement of a struct declares:
+// none for a function, a type or a static; every declarator of
+// `double fx = 0.0, fy = 0.0;`. Commas inside (), [], {} or <> (templates,
+// initialisers) do not separate declarators.
+std::vector<std::string> DeclaredMembers(const std::string& statement) {
+  std::string text =
+      statement.substr(std::min(statement.find_first_not_of(" \t\n"), statement.size()));
+  for (const char* access : {"public:", "private:", "protected:"}) {
+    if (text.rfind(access, 0) == 0) text.erase(0, std::string(access).size());
+  }
+  text.erase(0, std::min(text.find_first_not_of(" \t\n"), text.size()));
+  for (const char* skip :
+       {"using ", "static ", "friend ", "enum ", "struct ", "class ", "template", "typedef "}) {
+    if (text.rfind(skip, 0) == 0) return {};
+  }
+  std::vector<std::string> names;
+  std::string declarator;  // up to its initialiser
+  bool in_initializer = false;
+  int nesting = 0;
+  for (const char c : text + ",") {
+    // Angle brackets nest only in the type: in an initialiser they are
+    // shifts or comparisons (`64LL << 20`).
+    const bool angle_bracket = !in_initializer && (c == '<' || c == '>');
+    if (c == '(' || c == '[' || c == '{' || (angle_bracket && c == '<')) {
+      // A parenthesis before any initialiser makes the statement a function.
+      if (c == '(' && nesting == 0 && !in_initializer) return {};
+      if (nesting == 0 && c != '<') in_initializer = true;
+      ++nesting;
+    } else if (c == ')' || c == ']' || c == '}' || (angle_bracket && c == '>')) {
+      --nesting;
+    } else if (c == '=' && nesting == 0) {
+      in_initializer = true;
+    } else if (c == ',' && nesting == 0) {
+      if (const std::string name = DeclaredName(declarator); !name.empty()) names.push_back(name);
+      declarator.clear();
+      in_initializer = false;
+      continue;
+    }
+    if (!in_initializer) declarator += c;
+  }
+  return names;
+}
+
+// Data members of `struct name { ... };` in a header, in declaration order.
+std::vector<std::string> MemberNames(const std::string& header_path, const std::string& name) {
+  std::ifstream in(header_path);
+  const std::string code = WithoutComments({std::istreambuf_iterator<char>(in), {}});
   const std::size_t start = code.find("struct " + name + " {");
-  if (start == std::string::npos) return -1;
+  if (start == std::string::npos) return {"<struct " + name + " not found in " + header_path + ">"};
+  std::vector<std::string> members;
   int depth = 0;
-  int members = 0;
   std::string statement;
   for (std::size_t i = code.find('{', start); i < code.size(); ++i) {
     const char c = code[i];
     if (c == '{') ++depth;
     if (c == '}' && --depth == 0) break;
-    if (depth == 1 && c != '{') statement += c;
+    if (!(depth == 1 && c == '{')) statement += c;  // all but the struct's own brace
     if (depth == 1 && c == ';') {
-      if (statement.find('(') == std::string::npos) ++members;
+      statement.pop_back();
+      for (auto& member : DeclaredMembers(statement)) members.push_back(std::move(member));
       statement.clear();
+    } else if (depth == 1 && c == '}') {
+      // The end of an inline function body, which no ';' follows.
+      const std::string head = statement.substr(0, statement.find('{'));
+      if (head.find('(') != std::string::npos && head.find('=') == std::string::npos) {
+        statement.clear();
+      }
     }
   }
   return members;
 }
 
-// Keys of one section in the effective configuration.
-int CountKeys(const std::string& section_path) {
+// Keys of one section ("a.b") of the effective configuration.
+std::vector<std::string> SectionKeys(const std::string& section_path) {
   YAML::Node node = YAML::Load(EffectiveConfigYaml(DaemonOptions{}));
   std::size_t start = 0;
-  while (start <= section_path.size()) {
+  while (!section_path.empty() && start <= section_path.size()) {
     const std::size_t dot = section_path.find('.', start);
     node = node[section_path.substr(start, dot - start)];
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
-  return static_cast<int>(node.size());
+  std::vector<std::string> keys;
+  if (!node.IsMap()) return {"<no section " + section_path + ">"};
+  for (const auto& entry : node) keys.push_back(entry.first.Scalar());
+  return keys;
 }
 
-// Guards against a module adding an option the configuration cannot set.
-TEST(ConfigTest, SchemaCoversEveryModuleOption) {
-  const std::string root = EDGECARVE_SOURCE_DIR;
-  const std::string frontend = root + "/core/frontend/frontend_options.h";
-  const std::string carving = root + "/core/carving/carver_options.h";
-  const std::vector<std::tuple<std::string, std::string, std::string>> sections = {
-      {frontend, "FrontendOptions", "frontend"},
-      {frontend, "EdgePointOptions", "frontend.edge_points"},
-      {frontend, "CornerOptions", "frontend.corners"},
-      {frontend, "KltOptions", "frontend.klt"},
-      {frontend, "TrackFilterOptions", "frontend.filters"},
-      {frontend, "EstimationOptions", "frontend.estimation"},
-      {carving, "CarverOptions", "carving"}};
-  for (const auto& [header, name, section] : sections) {
-    EXPECT_EQ(CountKeys(section), CountMembers(header, name))
-        << name << " has options that daemon/config_schema.h does not list";
+// Every map of the effective configuration, as "a.b" paths ("" = the root).
+void CollectSections(const YAML::Node& node, const std::string& path,
+                     std::vector<std::string>& out) {
+  out.push_back(path);
+  for (const auto& entry : node) {
+    if (entry.second.IsMap()) {
+      CollectSections(entry.second, (path.empty() ? "" : path + ".") + entry.first.Scalar(), out);
+    }
   }
+}
+
+std::string Joined(const std::vector<std::string>& names) {
+  std::string text;
+  for (const auto& name : names) text += (text.empty() ? "" : ", ") + name;
+  return text;
+}
+
+// Guards against an option the configuration cannot set: compares the member
+// names of every options struct the schema visits with the keys of its
+// section (keys are the field names), so a renamed or missing key fails too,
+// not only a different count.
+TEST(ConfigTest, SchemaCoversEveryModuleOption) {
+  const std::string root = std::string(EDGECARVE_SOURCE_DIR) + "/";
+  const std::string frontend = root + "core/frontend/frontend_options.h";
+  const std::string carving = root + "core/carving/carver_options.h";
+  const std::string daemon = root + "daemon/options.h";
+  const std::string can = root + "drivers/can/can_odometry.h";
+  const std::string gnss = root + "drivers/gnss/gnss_stream.h";
+  struct Section {
+    std::string header;
+    std::string name;
+    std::string path;
+    // Members that deliberately have no key, each with the reason.
+    std::vector<std::string> not_configurable;
+  };
+  std::vector<Section> sections = {
+      {daemon, "DaemonOptions", "", {}},
+      {daemon, "LogOptions", "log", {}},
+      {daemon, "ServerOptions", "server", {}},
+      {daemon, "SnapshotOptions", "snapshots", {}},
+      {daemon, "SourceOptions", "sources", {}},
+      {daemon, "ReplayOptions", "sources.replay", {}},
+      {daemon, "LiveCameraOptions", "sources.camera", {}},
+      // The formats the driver negotiates and its reconnect back-off keep the
+      // driver defaults (docs/DRIVERS.md).
+      {root + "drivers/v4l2/v4l2_camera.h",
+       "V4l2Options",
+       "sources.camera.v4l2",
+       {"preferred_formats", "reconnect"}},
+      {root + "drivers/aravis/aravis_camera.h",
+       "AravisOptions",
+       "sources.camera.aravis",
+       {"preferred_formats", "reconnect"}},
+      {daemon, "LiveGnssOptions", "sources.gnss", {}},
+      // The NMEA sentence options (checksums, dates, sigma by fix quality)
+      // keep the driver defaults.
+      {gnss, "GpsdOptions", "sources.gnss.gpsd", {"quality_sigmas"}},
+      {gnss, "NmeaSerialOptions", "sources.gnss.nmea", {"nmea"}},
+      {daemon, "LogFileOptions", "sources.gnss.nmea_log", {}},
+      {daemon, "LiveCanOptions", "sources.can", {}},
+      {daemon, "SocketCanOptions", "sources.can.socketcan", {}},
+      {daemon, "LogFileOptions", "sources.can.candump_log", {}},
+      {can, "CanOdometryOptions", "sources.can.odometry", {}},
+      // The anchor is sources.gnss.origin, shared with the GNSS-only poses.
+      {root + "drivers/fusion/fusion_filter.h", "FusionOptions", "sources.fusion", {"origin"}},
+      {daemon, "LogReplayOptions", "sources.log_replay", {}},
+      {daemon, "ExtrinsicOptions", "sources.vehicle_from_camera", {}},
+      {daemon, "BudgetOptions", "budget", {}},
+      {daemon, "DebugOptions", "debug", {}},
+      {frontend, "FrontendOptions", "frontend", {}},
+      {frontend, "EdgePointOptions", "frontend.edge_points", {}},
+      {frontend, "CornerOptions", "frontend.corners", {}},
+      {frontend, "KltOptions", "frontend.klt", {}},
+      {frontend, "TrackFilterOptions", "frontend.filters", {}},
+      {frontend, "EstimationOptions", "frontend.estimation", {}},
+      {carving, "CarverOptions", "carving", {}}};
+  for (const char* signal : {"vehicle_speed", "wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl",
+                             "wheel_speed_rr", "yaw_rate", "ins_latitude", "ins_longitude",
+                             "ins_altitude", "ins_roll", "ins_pitch", "ins_yaw"}) {
+    sections.push_back(
+        {can, "CanSignalMapping", std::string("sources.can.odometry.") + signal, {}});
+  }
+
+  for (const auto& section : sections) {
+    std::vector<std::string> members = MemberNames(section.header, section.name);
+    for (const auto& skipped : section.not_configurable) {
+      const auto it = std::find(members.begin(), members.end(), skipped);
+      EXPECT_NE(it, members.end()) << section.name << "::" << skipped << " no longer exists";
+      if (it != members.end()) members.erase(it);
+    }
+    std::vector<std::string> keys = SectionKeys(section.path);
+    std::sort(members.begin(), members.end());
+    std::sort(keys.begin(), keys.end());
+    std::vector<std::string> without_key;
+    std::vector<std::string> without_member;
+    std::set_difference(members.begin(), members.end(), keys.begin(), keys.end(),
+                        std::back_inserter(without_key));
+    std::set_difference(keys.begin(), keys.end(), members.begin(), members.end(),
+                        std::back_inserter(without_member));
+    EXPECT_TRUE(without_key.empty())
+        << section.name << " (" << section.header << ") has members without a key in section '"
+        << section.path << "' of daemon/config_schema.h: " << Joined(without_key);
+    EXPECT_TRUE(without_member.empty())
+        << "section '" << section.path << "' has keys that " << section.name
+        << " does not declare: " << Joined(without_member);
+  }
+
+  // Every section of the configuration is one of the above, so a struct added
+  // to the schema cannot escape this check.
+  std::vector<std::string> all;
+  CollectSections(YAML::Load(EffectiveConfigYaml(DaemonOptions{})), "", all);
+  for (const auto& path : all) {
+    const bool checked = std::any_of(sections.begin(), sections.end(),
+                                     [&](const Section& s) { return s.path == path; });
+    EXPECT_TRUE(checked) << "section '" << path << "' is not compared with its options struct";
+  }
+}
+
+// The member parser itself, on the declarations it must not miscount.
+TEST(ConfigTest, MemberParserCountsEveryDeclarator) {
+  testing::TempDir dir;
+  const std::string header = (dir.path() / "options.h").string();
+  std::ofstream(header) << "struct Other { int x; };\n"
+                           "struct Sample {\n"
+                           "  // int commented_out = 1;\n"
+                           "  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // pixels\n"
+                           "  std::map<std::string, int> by_name = {{\"a//b\", 1}, {\"c\", 2}};\n"
+                           "  std::vector<double> list{0.0, 1.0};\n"
+                           "  double grid[9] = {1, 2};\n"
+                           "  CanSignalMapping a, b;\n"
+                           "  std::uint64_t big = std::uint64_t{5'000'000};\n"
+                           "  std::int64_t shifted = 64LL << 20, compared = 1 < 2;\n"
+                           "  double computed = std::sqrt(2.0);\n"
+                           "  /* int block_comment; */\n"
+                           "  static constexpr int kConstant = 3;\n"
+                           "  struct Nested { int inner; };\n"
+                           "  std::string Check() const;\n"
+                           "  PinholeIntrinsics Intrinsics() const { return {}; }\n"
+                           "};\n";
+  EXPECT_EQ(Joined(MemberNames(header, "Sample")),
+            "fx, fy, cx, cy, by_name, list, grid, a, b, big, shifted, compared, computed");
 }
 
 }  // namespace

@@ -13,21 +13,16 @@
 #include "core/common/error.h"
 #include "core/mesh/mesh_topology.h"
 #include "core/mesh/ply.h"
+#include "tests/common/test_meshes.h"
 #include "tests/common/test_support.h"
 #include "tools/ctl/query_client.h"
 
 namespace edgecarve {
 namespace {
 
-constexpr DurationNs kTimeout = 5 * kNanosPerSecond;
+using testing::Tetrahedron;
 
-TriangleMesh Tetrahedron(const Eigen::Vector3d& offset) {
-  TriangleMesh mesh;
-  mesh.vertices = {offset + Eigen::Vector3d(0, 0, 0), offset + Eigen::Vector3d(1, 0, 0),
-                   offset + Eigen::Vector3d(0, 1, 0), offset + Eigen::Vector3d(0, 0, 1)};
-  mesh.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return mesh;
-}
+constexpr DurationNs kTimeout = 5 * kNanosPerSecond;
 
 // A fixed map of two tetrahedra, 50 m apart.
 class FakeQuery : public MapQuery {

@@ -12,21 +12,15 @@
 #include "daemon/chunk_store.h"
 #include "daemon/map_ply.h"
 #include "daemon/snapshot_writer.h"
+#include "tests/common/test_meshes.h"
 #include "tests/common/test_support.h"
 
 namespace edgecarve {
 namespace {
 
-namespace fs = std::filesystem;
+using testing::Tetrahedron;
 
-// A closed tetrahedron translated by `offset`, oriented outwards.
-TriangleMesh Tetrahedron(const Eigen::Vector3d& offset) {
-  TriangleMesh mesh;
-  mesh.vertices = {offset + Eigen::Vector3d(0, 0, 0), offset + Eigen::Vector3d(1, 0, 0),
-                   offset + Eigen::Vector3d(0, 1, 0), offset + Eigen::Vector3d(0, 0, 1)};
-  mesh.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return mesh;
-}
+namespace fs = std::filesystem;
 
 std::shared_ptr<MapView> ViewOf(const TriangleMesh& live, std::uint64_t version) {
   auto view = std::make_shared<MapView>();

@@ -27,58 +27,28 @@ using testing::RunCommand;
 
 constexpr DurationNs kSecond = kNanosPerSecond;
 
-class DaemonReplayTest : public ::testing::Test {
+class DaemonReplayTest : public testing::GeneratedDriveTest<50> {
  protected:
-  static void SetUpTestSuite() {
-    drive_root_ = new testing::TempDir();
-    drive_ = new fs::path(testing::GenerateDrive(drive_root_->path(), 50, &why_));
-  }
-  static void TearDownTestSuite() {
-    delete drive_;
-    delete drive_root_;
-  }
   void SetUp() override {
-    if (drive_->empty()) GTEST_SKIP() << why_;
+    GeneratedDriveTest::SetUp();
+    if (IsSkipped()) return;
     ASSERT_TRUE(fs::exists(BuiltProgram("edgecarved"))) << "build edgecarved";
     ASSERT_TRUE(fs::exists(BuiltProgram("edgecarvectl"))) << "build edgecarvectl";
   }
-  std::vector<std::string> Args(const std::string& rate) const {
-    return {BuiltProgram("edgecarved").string(),
-            "--config",
-            (dir_ / "c.yaml").string(),
-            "--replay",
-            drive_->string(),
-            "--state-dir",
-            (dir_ / "state").string(),
-            "--socket",
-            Socket(),
-            "--rate",
-            rate};
-  }
-  std::string Socket() const { return (dir_ / "q.sock").string(); }
   void WriteConfig(const std::string& extra) const {
-    std::ofstream(dir_ / "c.yaml") << "snapshots: {period_s: 0.5, keep: 3, view_period_s: 0.1}\n"
-                                   << extra;
+    std::ofstream(ConfigPath()) << "snapshots: {period_s: 0.5, keep: 3, view_period_s: 0.1}\n"
+                                << extra;
   }
   std::string Ctl(const std::string& args, int* rc) const {
     std::string output;
     *rc = testing::RunCtl(Socket(), args, &output);
     return output;
   }
-
-  static testing::TempDir* drive_root_;
-  static fs::path* drive_;
-  static std::string why_;
-  testing::TempDir dir_;
 };
-
-testing::TempDir* DaemonReplayTest::drive_root_ = nullptr;
-fs::path* DaemonReplayTest::drive_ = nullptr;
-std::string DaemonReplayTest::why_;
 
 TEST_F(DaemonReplayTest, QueriesDuringTheRunSnapshotsAndSigterm) {
   WriteConfig("");
-  ChildProcess daemon(Args("realtime"), {}, dir_ / "daemon.log");
+  ChildProcess daemon(DaemonArgs("realtime"), {}, dir_ / "daemon.log");
   ASSERT_TRUE(testing::WaitForSocket(Socket(), 20 * kSecond)) << daemon.Log();
 
   // Wait until the map has triangles (the drive lasts 5 s in real time).
@@ -166,7 +136,7 @@ TEST_F(DaemonReplayTest, QueriesDuringTheRunSnapshotsAndSigterm) {
 
 TEST_F(DaemonReplayTest, LosslessOnceProcessesEveryFrame) {
   WriteConfig("");
-  std::vector<std::string> args = Args("max");
+  std::vector<std::string> args = DaemonArgs("max");
   args.push_back("--once");
   ChildProcess daemon(args, {}, dir_ / "daemon.log");
   const std::optional<int> status = daemon.Wait(120 * kSecond);
@@ -196,7 +166,7 @@ TEST_F(DaemonReplayTest, SocketActivationUsesTheInheritedSocket) {
   if (std::getenv("TSAN_OPTIONS") != nullptr) {
     args.insert(args.end(), {"-E", "TSAN_OPTIONS"});
   }
-  for (const std::string& a : Args("realtime")) args.push_back(a);
+  for (const std::string& a : DaemonArgs("realtime")) args.push_back(a);
   ChildProcess activator(args, {}, dir_ / "daemon.log");
   ASSERT_TRUE(testing::WaitForSocket(Socket(), 10 * kSecond)) << activator.Log();
   RawClient raw(Socket());  // this connection triggers the exec of the daemon

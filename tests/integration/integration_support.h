@@ -1,6 +1,7 @@
 // Helpers shared by the edgecarved end-to-end tests: a raw socket client, running
-// edgecarvectl against the daemon's socket, reading a file whole and checking
-// a PLY from the daemon. Header-only (GoogleTest assertions inside).
+// edgecarvectl against the daemon's socket, reading a file whole, checking a
+// PLY from the daemon, and the fixture of a daemon replaying a generated
+// drive. Header-only (GoogleTest assertions inside).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -16,10 +17,12 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/mesh/mesh_topology.h"
 #include "core/mesh/ply.h"
 #include "tests/common/test_support.h"
+#include "tests/integration/daemon_process.h"
 
 namespace edgecarve::testing {
 
@@ -134,5 +137,59 @@ inline TriangleMesh ParseManifold(const std::string& bytes, std::uint64_t* seque
   if (sequence != nullptr) *sequence = metadata.sequence;
   return mesh;
 }
+
+// edgecarved's arguments to replay `drive` at `rate` with the files of one
+// test in `dir`: configuration dir/c.yaml, state dir/state, socket dir/q.sock.
+inline std::vector<std::string> ReplayDaemonArgs(const std::filesystem::path& dir,
+                                                 const std::filesystem::path& drive,
+                                                 const std::string& rate) {
+  return {BuiltProgram("edgecarved").string(),
+          "--config",
+          (dir / "c.yaml").string(),
+          "--replay",
+          drive.string(),
+          "--state-dir",
+          (dir / "state").string(),
+          "--socket",
+          (dir / "q.sock").string(),
+          "--rate",
+          rate};
+}
+
+// The shape of the fixtures that run edgecarved in replay mode on one
+// generated drive: the drive of `kFrames` frames is rendered once per test
+// suite (its tests skip, with the reason, when edgecarve-sim is not built)
+// and every test gets its own directory for the configuration, the state and
+// the socket. A derived SetUp calls this one first and returns if IsSkipped().
+template <int kFrames>
+class GeneratedDriveTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new TempDir();
+    drive_ = new std::filesystem::path(GenerateDrive(root_->path(), kFrames, &why_));
+  }
+  static void TearDownTestSuite() {
+    delete drive_;
+    delete root_;
+    drive_ = nullptr;
+    root_ = nullptr;
+  }
+  void SetUp() override {
+    if (drive_->empty()) GTEST_SKIP() << why_;
+  }
+
+  std::string Socket() const { return (dir_ / "q.sock").string(); }
+  std::filesystem::path State() const { return dir_ / "state"; }
+  std::filesystem::path ConfigPath() const { return dir_ / "c.yaml"; }
+  // edgecarved replaying the drive at `rate` (ReplayDaemonArgs in dir_).
+  std::vector<std::string> DaemonArgs(const std::string& rate) const {
+    return ReplayDaemonArgs(dir_.path(), *drive_, rate);
+  }
+
+  static inline TempDir* root_ = nullptr;
+  static inline std::filesystem::path* drive_ = nullptr;
+  static inline std::string why_;
+  TempDir dir_;
+};
 
 }  // namespace edgecarve::testing

@@ -8,6 +8,7 @@
 
 #include "tests/common/test_support.h"
 #include "tests/integration/daemon_process.h"
+#include "tests/integration/integration_support.h"
 
 namespace edgecarve {
 namespace {
@@ -19,41 +20,19 @@ using testing::ChildProcess;
 constexpr DurationNs kSecond = kNanosPerSecond;
 constexpr DurationNs kMs = kNanosPerMilli;
 
-class NotifyTest : public ::testing::Test {
+class NotifyTest : public testing::GeneratedDriveTest<60> {
  protected:
-  static void SetUpTestSuite() {
-    root_ = new testing::TempDir();
-    drive_ = new fs::path(testing::GenerateDrive(root_->path(), 60, &why_));
-  }
-  static void TearDownTestSuite() {
-    delete drive_;
-    delete root_;
-  }
-  void SetUp() override {
-    if (drive_->empty()) GTEST_SKIP() << why_;
-  }
   std::unique_ptr<ChildProcess> Start(const std::string& extra_config) {
-    std::ofstream(dir_ / "c.yaml") << "snapshots: {period_s: 1}\n" << extra_config;
+    std::ofstream(ConfigPath()) << "snapshots: {period_s: 1}\n" << extra_config;
     return std::make_unique<ChildProcess>(
-        std::vector<std::string>{BuiltProgram("edgecarved").string(), "--config",
-                                 (dir_ / "c.yaml").string(), "--replay", drive_->string(),
-                                 "--state-dir", (dir_ / "state").string(), "--socket",
-                                 (dir_ / "q.sock").string(), "--rate", "realtime"},
+        DaemonArgs("realtime"),
         std::vector<std::string>{"NOTIFY_SOCKET=" + listener_.Path().string(),
                                  "WATCHDOG_USEC=200000"},
         dir_ / "daemon.log");
   }
 
-  static testing::TempDir* root_;
-  static fs::path* drive_;
-  static std::string why_;
-  testing::TempDir dir_;
   testing::NotifyListener listener_{dir_ / "notify.sock"};
 };
-
-testing::TempDir* NotifyTest::root_ = nullptr;
-fs::path* NotifyTest::drive_ = nullptr;
-std::string NotifyTest::why_;
 
 // The cadence is measured once the replay has finished, when the core is
 // idle and bumps its heartbeat every 50 ms. While it maps, one frame may take

@@ -23,10 +23,18 @@ using reliability::kMs;
 using reliability::kSecond;
 using reliability::Number;
 using reliability::Query;
-using reliability::ReadFileBytes;
+using reliability::RequestSnapshot;
+using reliability::WaitForStats;
 using testing::BuiltProgram;
 using testing::ChildProcess;
 namespace fs = std::filesystem;
+
+// The file of frame `i` in a KITTI data folder: dir/0000000042.png.
+fs::path FrameFile(const fs::path& dir, int i, const char* extension) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%010d%s", i, extension);
+  return dir / name;
+}
 
 // Environment override of a loop count (bounded, for longer local runs).
 int CountFromEnv(const char* name, int fallback) {
@@ -60,17 +68,7 @@ class FaultInjectionTest : public ::testing::Test {
   std::vector<std::string> DaemonArgs(const fs::path& drive, const std::string& rate,
                                       const std::string& config, bool once = false) const {
     std::ofstream(dir_ / "c.yaml") << reliability::DaemonConfig(config);
-    std::vector<std::string> args = {BuiltProgram("edgecarved").string(),
-                                     "--config",
-                                     (dir_ / "c.yaml").string(),
-                                     "--replay",
-                                     drive.string(),
-                                     "--state-dir",
-                                     State().string(),
-                                     "--socket",
-                                     Socket(),
-                                     "--rate",
-                                     rate};
+    std::vector<std::string> args = testing::ReplayDaemonArgs(dir_.path(), drive, rate);
     if (once) args.push_back("--once");
     return args;
   }
@@ -95,25 +93,12 @@ fs::path* FaultInjectionTest::long_drive_ = nullptr;
 fs::path* FaultInjectionTest::short_drive_ = nullptr;
 std::string FaultInjectionTest::why_;
 
-// Polls ?STATS until `done(stats)` or the timeout; returns the last reply.
-template <typename Predicate>
-nlohmann::json WaitForStats(const std::string& socket, DurationNs timeout, Predicate done) {
-  nlohmann::json stats;
-  const TimestampNs end = MonotonicNowNs() + timeout;
-  while (MonotonicNowNs() < end) {
-    stats = Query(socket, "?STATS;\n");
-    if (!stats.is_null() && done(stats)) return stats;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return stats;
-}
-
 // What latest.ply points at and its bytes.
 std::pair<std::string, std::string> Latest(const fs::path& state) {
   std::error_code error;
   const fs::path target = fs::read_symlink(state / "latest.ply", error);
   if (error) return {};
-  return {target.string(), ReadFileBytes(state / "latest.ply")};
+  return {target.string(), testing::ReadFile(state / "latest.ply")};
 }
 
 // Shared body of the two "no space" tests: `fill` takes the space away,
@@ -132,10 +117,7 @@ void FullThenRecovered(ChildProcess& daemon, const std::function<std::string()>&
   // 2. No space: snapshots fail, are counted and logged; mapping goes on.
   fill();
   const double failures_before = Number(stats, {"snapshots", "failures"});
-  Query(socket, "?SNAPSHOT;\n");
-  stats = WaitForStats(socket, 30 * kSecond, [&](const nlohmann::json& s) {
-    return Number(s, {"snapshots", "failures"}) > failures_before;
-  });
+  stats = RequestSnapshot(socket, "failures", failures_before + 1);
   ASSERT_GT(Number(stats, {"snapshots", "failures"}), failures_before) << log();
   const auto [kept_target, kept_bytes] = Latest(state);
   ASSERT_FALSE(kept_target.empty());
@@ -143,13 +125,7 @@ void FullThenRecovered(ChildProcess& daemon, const std::function<std::string()>&
   const double taken_full = Number(stats, {"frames", "taken"});
   const double written_full = Number(stats, {"snapshots", "written"});
   // Two more requested snapshots fail too.
-  for (int i = 0; i < 2; ++i) {
-    Query(socket, "?SNAPSHOT;\n");
-    const double want = failures_full + i + 1;
-    stats = WaitForStats(socket, 30 * kSecond, [&](const nlohmann::json& s) {
-      return Number(s, {"snapshots", "failures"}) >= want;
-    });
-  }
+  for (int i = 0; i < 2; ++i) stats = RequestSnapshot(socket, "failures", failures_full + i + 1);
   EXPECT_GE(Number(stats, {"snapshots", "failures"}), failures_full + 2) << log();
   // Mapping goes on while full: the core keeps taking frames.
   stats = WaitForStats(socket, 60 * kSecond, [&](const nlohmann::json& s) {
@@ -170,10 +146,7 @@ void FullThenRecovered(ChildProcess& daemon, const std::function<std::string()>&
   // 3. Space returns: the next snapshot is written and latest moves on.
   release();
   const double written_before = Number(stats, {"snapshots", "written"});
-  Query(socket, "?SNAPSHOT;\n");
-  stats = WaitForStats(socket, 30 * kSecond, [&](const nlohmann::json& s) {
-    return Number(s, {"snapshots", "written"}) > written_before;
-  });
+  stats = RequestSnapshot(socket, "written", written_before + 1);
   ASSERT_GT(Number(stats, {"snapshots", "written"}), written_before) << log();
   const auto [target_new, bytes_new] = Latest(state);
   EXPECT_NE(target_new, kept_target);
@@ -239,7 +212,7 @@ TEST_F(FaultInjectionTest, FileSizeLimitKeepsTheLastSnapshotAndRecovers) {
   ChildProcess daemon(DaemonArgs(*long_drive_, "realtime", "snapshots: {period_s: 0.5, keep: 2}\n"),
                       {}, fifo);
   const std::string pid = std::to_string(daemon.Pid());
-  auto log = [&] { return ReadFileBytes(dir_ / "daemon.log"); };
+  auto log = [&] { return testing::ReadFile(dir_ / "daemon.log"); };
   FullThenRecovered(
       daemon, log, Socket(), State(),
       [&] {
@@ -310,7 +283,7 @@ TEST_F(FaultInjectionTest, SigkillDuringSnapshotWritesNeverBreaksTheLatestSnapsh
     for (const auto& entry : fs::directory_iterator(State())) {
       const std::string name = entry.path().filename().string();
       if (name.rfind("mesh-", 0) != 0) continue;
-      ASSERT_TRUE(IsSoundMesh(CheckPly(ReadFileBytes(entry.path())))) << name << " kill " << k;
+      ASSERT_TRUE(IsSoundMesh(CheckPly(testing::ReadFile(entry.path())))) << name << " kill " << k;
     }
   }
   std::fprintf(stderr, "%d kills, %d interrupted a write, latest valid after %d, sequence %llu\n",
@@ -371,11 +344,7 @@ int Count(const std::string& text, const std::string& what) {
 TEST_F(FaultInjectionTest, CorruptPoseStreamDropsFramesAndKeepsGeometryFinite) {
   const fs::path drive = CopyDrive(*short_drive_);
   const fs::path oxts = drive / "oxts" / "data";
-  auto record = [&](int i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%010d.txt", i);
-    return oxts / name;
-  };
+  auto record = [&](int i) { return FrameFile(oxts, i, ".txt"); };
   EditLines(record(5), [](auto& l) { l[0] = "nan" + l[0].substr(l[0].find(' ')); });
   EditLines(record(6), [](auto& l) {  // roll = inf
     std::istringstream in(l[0]);
@@ -403,7 +372,7 @@ TEST_F(FaultInjectionTest, CorruptPoseStreamDropsFramesAndKeepsGeometryFinite) {
   EXPECT_EQ(s.total, 40);
   EXPECT_GE(s.no_pose, 5) << "frames inside the pose gap must be dropped: " << log;
   EXPECT_EQ(s.processed + s.no_pose + s.rejected, 40) << log;
-  const reliability::PlyCheck check = CheckPly(ReadFileBytes(State() / "latest.ply"));
+  const reliability::PlyCheck check = CheckPly(testing::ReadFile(State() / "latest.ply"));
   EXPECT_TRUE(IsSoundMesh(check));
   EXPECT_GT(check.topology.triangles, 0U);
   // The generated street is within a few hundred metres of the origin.
@@ -432,11 +401,7 @@ TEST_F(FaultInjectionTest, PoseTimeGoingBackwardsIsRefusedWithFileAndLine) {
 TEST_F(FaultInjectionTest, CorruptTruncatedAndWrongSizeImagesAreSkippedAndCounted) {
   const fs::path drive = CopyDrive(*short_drive_);
   const fs::path images = drive / "image_00" / "data";
-  auto image = [&](int i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%010d.png", i);
-    return images / name;
-  };
+  auto image = [&](int i) { return FrameFile(images, i, ".png"); };
   {
     std::mt19937 random(4);
     std::string junk(20000, '\0');
@@ -444,7 +409,7 @@ TEST_F(FaultInjectionTest, CorruptTruncatedAndWrongSizeImagesAreSkippedAndCounte
     std::ofstream(image(3), std::ios::binary) << junk;  // not a PNG at all
   }
   {
-    const std::string png = ReadFileBytes(image(8));
+    const std::string png = testing::ReadFile(image(8));
     std::ofstream(image(8), std::ios::binary) << png.substr(0, png.size() / 2);  // truncated
   }
   std::ofstream(image(13), std::ios::binary | std::ios::trunc).flush();  // empty
@@ -452,7 +417,7 @@ TEST_F(FaultInjectionTest, CorruptTruncatedAndWrongSizeImagesAreSkippedAndCounte
     const cv::Mat small(100, 200, CV_8UC1, cv::Scalar(128));
     ASSERT_TRUE(cv::imwrite(image(17).string(), small));  // wrong size
     // The header of a PNG is intact but its pixel data is damaged.
-    std::string png = ReadFileBytes(image(22));
+    std::string png = testing::ReadFile(image(22));
     for (std::size_t i = png.size() / 2; i < png.size() / 2 + 64 && i < png.size(); ++i) {
       png[i] = static_cast<char>(~png[i]);
     }
@@ -484,7 +449,7 @@ TEST_F(FaultInjectionTest, CorruptTruncatedAndWrongSizeImagesAreSkippedAndCounte
   const auto rc = daemon.Wait(60 * kSecond);
   ASSERT_TRUE(rc.has_value());
   EXPECT_EQ(*rc, 0) << log;
-  const reliability::PlyCheck check = CheckPly(ReadFileBytes(State() / "latest.ply"));
+  const reliability::PlyCheck check = CheckPly(testing::ReadFile(State() / "latest.ply"));
   EXPECT_TRUE(IsSoundMesh(check));
   EXPECT_GT(check.topology.triangles, 0U);
   ::testing::Test::RecordProperty("camera_bad_input", static_cast<int>(bad));

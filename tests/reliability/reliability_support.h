@@ -43,12 +43,6 @@ inline nlohmann::json Query(const std::string& socket_path, const std::string& r
   return client.Ask(request);
 }
 
-// A string member of a JSON object, or "" (also for null or non-objects).
-inline std::string Text(const nlohmann::json& object, const char* key) {
-  if (!object.is_object() || !object.contains(key) || !object[key].is_string()) return "";
-  return object[key].get<std::string>();
-}
-
 // A JSON number at a path such as {"frames","processed"}, or -1.
 inline double Number(const nlohmann::json& object, std::initializer_list<const char*> keys) {
   const nlohmann::json* node = &object;
@@ -57,6 +51,36 @@ inline double Number(const nlohmann::json& object, std::initializer_list<const c
     node = &(*node)[key];
   }
   return node->is_number() ? node->get<double>() : -1;
+}
+
+// Polls ?STATS until `done(stats)` or the timeout; returns the last reply.
+template <typename Predicate>
+nlohmann::json WaitForStats(const std::string& socket, DurationNs timeout, Predicate done) {
+  nlohmann::json stats;
+  const TimestampNs end = MonotonicNowNs() + timeout;
+  while (MonotonicNowNs() < end) {
+    stats = Query(socket, "?STATS;\n");
+    if (!stats.is_null() && done(stats)) return stats;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return stats;
+}
+
+// Asks for a snapshot, then polls ?STATS (for up to 30 s) until the counter
+// snapshots.<counter> ("written" or "failures") is at least `at_least`;
+// returns the last reply, for the caller to assert on.
+inline nlohmann::json RequestSnapshot(const std::string& socket, const char* counter,
+                                      double at_least) {
+  Query(socket, "?SNAPSHOT;\n");
+  return WaitForStats(socket, 30 * kSecond, [&](const nlohmann::json& s) {
+    return Number(s, {"snapshots", counter}) >= at_least;
+  });
+}
+
+// A string member of a JSON object, or "" (also for null or non-objects).
+inline std::string Text(const nlohmann::json& object, const char* key) {
+  if (!object.is_object() || !object.contains(key) || !object[key].is_string()) return "";
+  return object[key].get<std::string>();
 }
 
 // "VmRSS:" and other "Name: value kB" fields of /proc/<pid>/status, in kB (-1 if absent).
@@ -107,11 +131,6 @@ inline PlyCheck CheckPly(const std::string& bytes) {
     check.error = e.what();
   }
   return check;
-}
-
-inline std::string ReadFileBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
 // Edge-manifold, consistently oriented, valid indices, finite vertices. A

@@ -25,35 +25,26 @@ using testing::BuiltProgram;
 using testing::ChildProcess;
 namespace fs = std::filesystem;
 
-class SecurityTest : public ::testing::Test {
+class SecurityTest : public testing::GeneratedDriveTest<40> {
  protected:
-  static void SetUpTestSuite() {
-    root_ = new testing::TempDir();
-    drive_ = new fs::path(testing::GenerateDrive(root_->path(), 40, &why_));
-  }
-  static void TearDownTestSuite() {
-    delete drive_;
-    delete root_;
-  }
   void SetUp() override {
-    if (drive_->empty()) GTEST_SKIP() << why_;
+    GeneratedDriveTest::SetUp();
+    if (IsSkipped()) return;
     ASSERT_TRUE(fs::exists(BuiltProgram("edgecarved")));
   }
   // Runs the daemon with its working directory in dir_/cwd, so that a write
   // to a relative path would show there.
   std::unique_ptr<ChildProcess> Start(const std::string& config, const std::string& socket,
                                       const std::string& rate = "realtime") {
-    std::ofstream(dir_ / "c.yaml") << reliability::DaemonConfig(config);
+    std::ofstream(ConfigPath()) << reliability::DaemonConfig(config);
     fs::create_directories(dir_ / "cwd");
     return std::make_unique<ChildProcess>(
-        std::vector<std::string>{"/bin/sh", "-c", "cd \"$0\" && exec \"$@\"",
-                                 (dir_ / "cwd").string(), BuiltProgram("edgecarved").string(),
-                                 "--config", (dir_ / "c.yaml").string(), "--replay",
-                                 drive_->string(), "--state-dir", (dir_ / "state").string(),
-                                 "--socket", socket, "--rate", rate},
+        std::vector<std::string>{
+            "/bin/sh", "-c", "cd \"$0\" && exec \"$@\"", (dir_ / "cwd").string(),
+            BuiltProgram("edgecarved").string(), "--config", ConfigPath().string(), "--replay",
+            drive_->string(), "--state-dir", State().string(), "--socket", socket, "--rate", rate},
         std::vector<std::string>{}, dir_ / "daemon.log");
   }
-  std::string Socket() const { return (dir_ / "q.sock").string(); }
   static std::set<std::string> FilesUnder(const fs::path& root, const fs::path& except) {
     std::set<std::string> files;
     for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator();
@@ -66,16 +57,7 @@ class SecurityTest : public ::testing::Test {
     }
     return files;
   }
-
-  static testing::TempDir* root_;
-  static fs::path* drive_;
-  static std::string why_;
-  testing::TempDir dir_;
 };
-
-testing::TempDir* SecurityTest::root_ = nullptr;
-fs::path* SecurityTest::drive_ = nullptr;
-std::string SecurityTest::why_;
 
 void StopDaemon(ChildProcess& daemon) {
   daemon.Signal(SIGTERM);
@@ -118,10 +100,10 @@ TEST_F(SecurityTest, PathThatExistsAsSomethingElseIsRefusedAndLeftAlone) {
     EXPECT_NE(daemon->Log().find(path.string() + ": exists and is not a socket"), std::string::npos)
         << daemon->Log();
   }
-  EXPECT_EQ(reliability::ReadFileBytes(file), "precious");
-  EXPECT_EQ(reliability::ReadFileBytes(directory / "inside"), "keep");
+  EXPECT_EQ(testing::ReadFile(file), "precious");
+  EXPECT_EQ(testing::ReadFile(directory / "inside"), "keep");
   EXPECT_TRUE(fs::is_symlink(link));
-  EXPECT_EQ(reliability::ReadFileBytes(target), "target");
+  EXPECT_EQ(testing::ReadFile(target), "target");
 }
 
 TEST_F(SecurityTest, NoRequestNamesAFileOrWritesOutsideTheStateDirectory) {

@@ -16,6 +16,13 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kGravity = 9.80665;      // m/s^2
 constexpr double kDerivativeStep = 1e-3;  // s, central differences of the attitude
 
+// OXTS keeps each axis of a vector in its own field.
+void SetAxes(const Eigen::Vector3d& v, double* x, double* y, double* z) {
+  *x = v.x();
+  *y = v.y();
+  *z = v.z();
+}
+
 std::string Number(double v) {
   char buffer[40];
   std::snprintf(buffer, sizeof(buffer), "%.17g", v);
@@ -89,33 +96,18 @@ OxtsRecord Trajectory::TrueRecord(double tau, TimestampNs time_ns) {
   const Eigen::Vector3d velocity(speed_ * std::cos(p.heading), speed_ * std::sin(p.heading), 0.0);
   r.vn = velocity.y();
   r.ve = velocity.x();
-  const Eigen::Vector3d v_level = level.transpose() * velocity;
-  r.vf = v_level.x();
-  r.vl = v_level.y();
-  r.vu = v_level.z();
+  SetAxes(level.transpose() * velocity, &r.vf, &r.vl, &r.vu);
   // Specific force: centripetal acceleration plus the reaction to gravity.
   const Eigen::Vector3d accel = speed_ * speed_ * p.curvature *
                                 Eigen::Vector3d(-std::sin(p.heading), std::cos(p.heading), 0.0);
   const Eigen::Vector3d force = accel + Eigen::Vector3d(0, 0, kGravity);
-  const Eigen::Vector3d f_body = rotation.transpose() * force;
-  const Eigen::Vector3d f_level = level.transpose() * force;
-  r.ax = f_body.x();
-  r.ay = f_body.y();
-  r.az = f_body.z();
-  r.af = f_level.x();
-  r.al = f_level.y();
-  r.au = f_level.z();
+  SetAxes(rotation.transpose() * force, &r.ax, &r.ay, &r.az);
+  SetAxes(level.transpose() * force, &r.af, &r.al, &r.au);
   const Eigen::AngleAxisd delta(Rotation(tau + kDerivativeStep) *
                                 Rotation(tau - kDerivativeStep).transpose());
   const Eigen::Vector3d omega_world = delta.axis() * delta.angle() / (2.0 * kDerivativeStep);
-  const Eigen::Vector3d w_body = rotation.transpose() * omega_world;
-  const Eigen::Vector3d w_level = level.transpose() * omega_world;
-  r.wx = w_body.x();
-  r.wy = w_body.y();
-  r.wz = w_body.z();
-  r.wf = w_level.x();
-  r.wl = w_level.y();
-  r.wu = w_level.z();
+  SetAxes(rotation.transpose() * omega_world, &r.wx, &r.wy, &r.wz);
+  SetAxes(level.transpose() * omega_world, &r.wf, &r.wl, &r.wu);
   r.pos_accuracy = 0.02 + jitter_m_;
   r.vel_accuracy = 0.01;
   r.navstat = 4;

@@ -2,17 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/common/test_meshes.h"
+
 namespace edgecarve {
 namespace {
 
-// Outward-facing (counter-clockwise from outside) tetrahedron surface.
-TriangleMesh Tetrahedron(const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
-  TriangleMesh mesh;
-  mesh.vertices = {offset + Eigen::Vector3d(0, 0, 0), offset + Eigen::Vector3d(1, 0, 0),
-                   offset + Eigen::Vector3d(0, 1, 0), offset + Eigen::Vector3d(0, 0, 1)};
-  mesh.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return mesh;
-}
+using testing::Tetrahedron;
 
 void Append(TriangleMesh& mesh, const TriangleMesh& other) {
   const auto base = static_cast<std::uint32_t>(mesh.vertices.size());

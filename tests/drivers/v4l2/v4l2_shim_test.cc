@@ -79,6 +79,14 @@ class V4l2ShimTest : public ::testing::Test {
     options_.reconnect.max_ns = 200 * kNanosPerMilli;
   }
 
+  // Open, Configure and Start, each expected to succeed (call it inside
+  // ASSERT_NO_FATAL_FAILURE).
+  static void StartStreaming(V4l2Camera& cam) {
+    ASSERT_EQ(cam.Open(), "");
+    ASSERT_EQ(cam.Configure(), "");
+    ASSERT_EQ(cam.Start(), "");
+  }
+
   int Match(const Frame& f) const {
     for (std::size_t i = 0; i < luma_.size(); ++i)
       if (f.image.pixels == luma_[i]) return static_cast<int>(i);
@@ -118,9 +126,7 @@ TEST_F(V4l2ShimTest, ErrorBuffersAndDropsCounted) {
   setenv("FAKE_V4L2_ERROR_EVERY", "4", 1);
   setenv("FAKE_V4L2_SKIP_EVERY", "5", 1);
   V4l2Camera cam(options_);
-  ASSERT_EQ(cam.Open(), "");
-  ASSERT_EQ(cam.Configure(), "");
-  ASSERT_EQ(cam.Start(), "");
+  ASSERT_NO_FATAL_FAILURE(StartStreaming(cam));
   Frame f;
   for (int i = 0; i < 15; ++i) ASSERT_EQ(cam.Read(&f, kNanosPerSecond), ReadStatus::kOk);
   // 15 good frames need 19 or 20 from the device (every 4th is flagged).
@@ -134,9 +140,7 @@ TEST_F(V4l2ShimTest, WrongFrameSizeRejected) {
   options_.accept_other_size = true;
   setenv("FAKE_V4L2_FRAMES", "", 1);
   V4l2Camera cam(options_);
-  ASSERT_EQ(cam.Open(), "");
-  ASSERT_EQ(cam.Configure(), "");
-  ASSERT_EQ(cam.Start(), "");
+  ASSERT_NO_FATAL_FAILURE(StartStreaming(cam));
   Frame f;
   EXPECT_EQ(cam.Read(&f, 100 * kNanosPerMilli), ReadStatus::kTimeout);
   EXPECT_GE(cam.Stats().conversion_errors.load(), 1u);
@@ -146,9 +150,7 @@ TEST_F(V4l2ShimTest, VanishingDeviceReconnects) {
   setenv("FAKE_V4L2_VANISH_AFTER", "4", 1);
   setenv("FAKE_V4L2_ABSENT_MS", "300", 1);
   V4l2Camera cam(options_);
-  ASSERT_EQ(cam.Open(), "");
-  ASSERT_EQ(cam.Configure(), "");
-  ASSERT_EQ(cam.Start(), "");
+  ASSERT_NO_FATAL_FAILURE(StartStreaming(cam));
   Frame f;
   for (int i = 0; i < 4; ++i) ASSERT_EQ(cam.Read(&f, kNanosPerSecond), ReadStatus::kOk);
   EXPECT_EQ(cam.Read(&f, kNanosPerSecond), ReadStatus::kLost);
