@@ -27,3 +27,10 @@ sources:
 
 budget:
   frame_budget_ms: 0            # 0 = the camera's frame period
+
+frontend:
+  estimation:
+    # The front-end's default, 0.16 m, keeps its point cloud within 0.5 m of
+    # the surface; the mesh gains from the farther, less certain points (KITTI
+    # sample: gt -> mesh mean 0.34 m instead of 0.57 m; docs/FRONTEND.md).
+    max_position_sigma_m: 0.45

@@ -288,6 +288,7 @@ void VisitOptions(V& v, KltOptions& o) {
   v.Field("predict_from_poses", o.predict_from_poses);
   v.Field("forward_backward_check", o.forward_backward_check);
   v.Field("forward_backward_max_px", o.forward_backward_max_px);
+  v.Field("forward_backward_along_edge_factor", o.forward_backward_along_edge_factor);
 }
 
 template <typename V>
@@ -314,6 +315,7 @@ void VisitOptions(V& v, EstimationOptions& o) {
   v.Field("pixel_sigma_px", o.pixel_sigma_px);
   v.Field("along_edge_sigma_factor", o.along_edge_sigma_factor);
   v.Field("max_position_sigma_m", o.max_position_sigma_m);
+  v.Field("weighted_refinement", o.weighted_refinement);
 }
 
 template <typename V>

@@ -64,6 +64,10 @@ std::string KltOptions::Check() const {
   if (!Positive(epsilon_px)) return "epsilon_px must be > 0";
   if (!NonNegative(min_eigen_threshold)) return "min_eigen_threshold must be >= 0";
   if (!Positive(forward_backward_max_px)) return "forward_backward_max_px must be > 0";
+  if (!(forward_backward_along_edge_factor >= 1.0) ||
+      !std::isfinite(forward_backward_along_edge_factor)) {
+    return "forward_backward_along_edge_factor must be finite and >= 1";
+  }
   return {};
 }
 

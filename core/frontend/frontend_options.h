@@ -19,10 +19,11 @@ const char* ToString(DetectorKind kind);
 
 struct EdgePointOptions {
   // Reference code: 7 px, sqrt(2), 30. Lighter smoothing and a lower threshold
-  // keep about 40 % more edge pixels on KITTI (docs/FRONTEND.md).
+  // keep more edges; the tracking and estimation tests, not the threshold,
+  // decide which of them become points (docs/FRONTEND.md).
   int blur_kernel_px = 5;        // Gaussian blur kernel before Canny, odd, pixels; 1 = none
   double blur_sigma_px = 1.0;    // Gaussian sigma, pixels
-  double canny_high = 25.0;      // Canny high hysteresis threshold, grey levels (Sobel 3x3)
+  double canny_high = 10.0;      // Canny high hysteresis threshold, grey levels (Sobel 3x3)
   double canny_low_ratio = 0.4;  // low threshold = ratio * high, (0, 1]
   int chain_step_px = 10;        // T_edges: keep every n-th pixel along each chain, pixels
   int min_chain_length_px = 10;  // chains shorter than this are ignored (noise), pixels
@@ -54,15 +55,20 @@ struct KltOptions {
   // (rotation-only prediction), there mostly pull KLT into wrong minima
   // (docs/FRONTEND.md). <= max_level.
   int predicted_max_level = 1;
-  int max_iterations = 5;             // per level
+  int max_iterations = 7;             // per level
   double epsilon_px = 0.03;           // stop when the update is below this, pixels
   double min_eigen_threshold = 1e-4;  // OpenCV's minEigThreshold: reject flat windows
   // Start KLT at the pixel predicted from the known poses (depth from the last
   // two measurements; rotation only for a track's first step) instead of at
   // the previous position: fewer iterations and fewer wrong minima.
   bool predict_from_poses = true;
-  bool forward_backward_check = false;   // track back and compare with the start
-  double forward_backward_max_px = 1.0;  // largest allowed forward-backward error, pixels
+  // Track back and compare with the start: a match that does not return is
+  // a wrong minimum (occlusion, repeated edge), which no later test sees.
+  bool forward_backward_check = true;
+  double forward_backward_max_px = 0.8;  // largest allowed forward-backward error, pixels
+  // For an edge-point the error along its edge (the aperture direction, where
+  // KLT is poorly held) counts this many times less; 1 = isotropic. >= 1.
+  double forward_backward_along_edge_factor = 3.0;
 
   std::string Check() const;
 };
@@ -71,7 +77,12 @@ struct TrackFilterOptions {
   double max_epipolar_distance_px =
       20.0;                          // eps_e: a match farther from its epipolar line is dropped
   double min_displacement_px = 5.0;  // d_min: a per-frame motion below this ends the track
-  int min_track_length = 5;          // l_min, observations; shorter ended tracks are discarded
+  // l_min, observations; shorter ended tracks are discarded. The paper's
+  // T_k (5) stands in for a parallax test; the uncertainty test of
+  // EstimationOptions is that test, so a track that ends early still gives a
+  // point when its geometry allows (docs/FRONTEND.md: more points, and more
+  // accurate ones, on both drives).
+  int min_track_length = 2;
   // A live track reaching this many observations at a keyframe is ended and
   // estimated there; 0 = never. The default (T_k + 1) makes a track span one
   // keyframe interval: over longer spans the relative error of KITTI's OXTS
@@ -108,7 +119,12 @@ struct EstimationOptions {
   // line, whose depth the track barely constrains. Corners are isotropic.
   double pixel_sigma_px = 0.3;           // assumed KLT noise across an edge, pixels
   double along_edge_sigma_factor = 3.0;  // noise along an edge / across it, >= 1; 1 = isotropic
-  double max_position_sigma_m = 0.45;    // m; infinity: off
+  double max_position_sigma_m = 0.16;    // m; infinity: off
+  // Gauss-Newton weights each edge-point measurement with the same model
+  // (along-edge residuals count 1 / along_edge_sigma_factor^2): KLT sliding
+  // along an edge then moves the estimate along the 3D edge, which stays on
+  // the surface, instead of in depth. false: the paper's plain pixel cost.
+  bool weighted_refinement = false;
 
   std::string Check() const;
 };

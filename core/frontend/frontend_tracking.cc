@@ -26,6 +26,21 @@ std::optional<Eigen::Vector3d> RayMidpoint(const Eigen::Vector3d& ca, const Eige
   return Eigen::Vector3d(0.5 * (ca + s * da + cb + t * db));
 }
 
+// Distance between a track's start and where tracking back from its match
+// lands. For an edge-point (non-zero normal) the component along the edge
+// counts along_edge_factor times less: there KLT slides without a real
+// mismatch.
+double ForwardBackwardError(const cv::Point2f& back, const cv::Point2f& start,
+                            const Eigen::Vector2f& edge_normal, double along_edge_factor) {
+  const Eigen::Vector2d error(back.x - start.x, back.y - start.y);
+  const double norm = edge_normal.norm();
+  if (!(norm > 0.0F) || !(along_edge_factor > 1.0)) return error.norm();
+  const Eigen::Vector2d n = edge_normal.cast<double>() / norm;
+  const double across = n.dot(error);
+  const double along = (error - across * n).norm() / along_edge_factor;
+  return std::hypot(across, along);
+}
+
 }  // namespace
 
 Eigen::Vector2f EdgePointFrontend::Impl::PredictPixel(const Track& track,
@@ -188,9 +203,10 @@ void EdgePointFrontend::Impl::TrackActive(const std::vector<cv::Mat>& pyramid, c
       ++stats.lost_klt;
       ok = false;
     } else if (klt.forward_backward_check &&
-               (back_status[i] == 0 || std::hypot(back_points[i].x - previous_points[i].x,
-                                                  back_points[i].y - previous_points[i].y) >
-                                           klt.forward_backward_max_px)) {
+               (back_status[i] == 0 ||
+                ForwardBackwardError(back_points[i], previous_points[i], active[i].edge_normal,
+                                     klt.forward_backward_along_edge_factor) >
+                    klt.forward_backward_max_px)) {
       ++stats.rejected_forward_backward;
       ok = false;
     } else if (epipolar_defined &&

@@ -23,28 +23,36 @@ bool AllFinite(const PointObservation& o) {
   return o.pixel.allFinite() && o.camera_from_world.matrix().allFinite();
 }
 
+// Measurement weight in pixel units: I for corners (and for factor 1); for an
+// edge with unit normal n and tangent t, n n^T + t t^T / factor^2 (the
+// measurement is `factor` times less certain along the edge).
+Eigen::Matrix2d MeasurementWeight(const PointObservation& o, double along_edge_factor) {
+  const double norm = o.edge_normal.norm();
+  if (!(norm > 0.0) || !(along_edge_factor > 1.0)) return Eigen::Matrix2d::Identity();
+  const Eigen::Vector2d n = o.edge_normal / norm;
+  const Eigen::Vector2d t(-n.y(), n.x());
+  return n * n.transpose() + t * t.transpose() / (along_edge_factor * along_edge_factor);
+}
+
 double SquaredCost(const PinholeIntrinsics& k, const std::vector<PointObservation>& observations,
-                   const Eigen::Vector3d& point) {
+                   const Eigen::Vector3d& point, double along_edge_factor) {
   double sum = 0.0;
   for (const auto& o : observations) {
     const Eigen::Vector3d pc = o.camera_from_world * point;
     if (!(pc.z() > 0.0)) return kInf;
-    const double u = k.fx * pc.x() / pc.z() + k.cx;
-    const double v = k.fy * pc.y() / pc.z() + k.cy;
-    sum += (u - o.pixel.x()) * (u - o.pixel.x()) + (v - o.pixel.y()) * (v - o.pixel.y());
+    const Eigen::Vector2d residual(k.fx * pc.x() / pc.z() + k.cx - o.pixel.x(),
+                                   k.fy * pc.y() / pc.z() + k.cy - o.pixel.y());
+    sum += residual.dot(MeasurementWeight(o, along_edge_factor) * residual);
   }
   return sum;
 }
 
-// Information matrix of the position, sum of J^T W J over the observations,
-// in units of 1 / pixel_sigma^2: W = I for corners; for an edge with unit
-// normal n and tangent t, W = n n^T + t t^T / factor^2 (the measurement is
-// `factor` times less certain along the edge). Cameras the point is behind
-// contribute nothing.
+// Information matrix of the position, sum of J^T W J over the observations
+// (W: MeasurementWeight), in units of 1 / pixel_sigma^2. Cameras the point is
+// behind contribute nothing.
 Eigen::Matrix3d InformationMatrix(const PinholeIntrinsics& k,
                                   const std::vector<PointObservation>& observations,
                                   const Eigen::Vector3d& point, double along_edge_factor) {
-  const double along_weight = 1.0 / (along_edge_factor * along_edge_factor);
   Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
   for (const auto& o : observations) {
     const Eigen::Vector3d pc = o.camera_from_world * point;
@@ -54,15 +62,7 @@ Eigen::Matrix3d InformationMatrix(const PinholeIntrinsics& k,
     d_proj << k.fx * inv_z, 0.0, -k.fx * pc.x() * inv_z * inv_z, 0.0, k.fy * inv_z,
         -k.fy * pc.y() * inv_z * inv_z;
     const Eigen::Matrix<double, 2, 3> jacobian = d_proj * o.camera_from_world.linear();
-    const double norm = o.edge_normal.norm();
-    if (norm > 0.0 && along_weight < 1.0) {
-      const Eigen::Vector2d n = o.edge_normal / norm;
-      const Eigen::Vector2d t(-n.y(), n.x());
-      const Eigen::Matrix2d weight = n * n.transpose() + along_weight * t * t.transpose();
-      h.noalias() += jacobian.transpose() * weight * jacobian;
-    } else {
-      h.noalias() += jacobian.transpose() * jacobian;
-    }
+    h.noalias() += jacobian.transpose() * MeasurementWeight(o, along_edge_factor) * jacobian;
   }
   return h;
 }
@@ -187,10 +187,10 @@ double MeanReprojectionError(const PinholeIntrinsics& intrinsics,
 GaussNewtonResult RefinePoint(const PinholeIntrinsics& intrinsics,
                               const std::vector<PointObservation>& observations,
                               const Eigen::Vector3d& initial_point_in_world, int max_iterations,
-                              double convergence_step_m) {
+                              double convergence_step_m, double along_edge_factor) {
   GaussNewtonResult result;
   Eigen::Vector3d point = initial_point_in_world;
-  double cost = SquaredCost(intrinsics, observations, point);
+  double cost = SquaredCost(intrinsics, observations, point, along_edge_factor);
   if (!std::isfinite(cost)) return result;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
     Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
@@ -204,8 +204,10 @@ GaussNewtonResult RefinePoint(const PinholeIntrinsics& intrinsics,
       d_proj << intrinsics.fx * inv_z, 0.0, -intrinsics.fx * pc.x() * inv_z * inv_z, 0.0,
           intrinsics.fy * inv_z, -intrinsics.fy * pc.y() * inv_z * inv_z;
       const Eigen::Matrix<double, 2, 3> jacobian = d_proj * o.camera_from_world.linear();
-      h.noalias() += jacobian.transpose() * jacobian;
-      g.noalias() += jacobian.transpose() * residual;
+      const Eigen::Matrix<double, 3, 2> jacobian_t_weight =
+          jacobian.transpose() * MeasurementWeight(o, along_edge_factor);
+      h.noalias() += jacobian_t_weight * jacobian;
+      g.noalias() += jacobian_t_weight * residual;
     }
     const Eigen::LDLT<Eigen::Matrix3d> ldlt(h);
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) return result;
@@ -215,7 +217,8 @@ GaussNewtonResult RefinePoint(const PinholeIntrinsics& intrinsics,
     bool improved = false;
     for (int halving = 0; halving <= kMaxStepHalvings; ++halving) {
       const Eigen::Vector3d candidate = point + step;
-      const double candidate_cost = SquaredCost(intrinsics, observations, candidate);
+      const double candidate_cost =
+          SquaredCost(intrinsics, observations, candidate, along_edge_factor);
       if (candidate_cost <= cost) {
         point = candidate;
         cost = candidate_cost;
@@ -269,8 +272,9 @@ PointEstimate EstimatePoint(const PinholeIntrinsics& intrinsics,
       return estimate;
     }
   }
-  const GaussNewtonResult refined = RefinePoint(intrinsics, observations, *initial,
-                                                options.max_iterations, options.convergence_step_m);
+  const GaussNewtonResult refined = RefinePoint(
+      intrinsics, observations, *initial, options.max_iterations, options.convergence_step_m,
+      options.weighted_refinement ? options.along_edge_sigma_factor : 1.0);
   estimate.iterations = refined.iterations;
   estimate.point_in_world = refined.ok ? refined.point_in_world : *initial;
   if (!refined.ok) {

@@ -23,7 +23,8 @@ struct PointObservation {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
   Rigid3d camera_from_world = Rigid3d::Identity();
   // Unit normal of the tracked edge in this image (zero: a corner, whose
-  // measurement noise is isotropic). Used by the uncertainty test only.
+  // measurement noise is isotropic). Used by the uncertainty test and, with
+  // EstimationOptions::weighted_refinement, by Gauss-Newton.
   Eigen::Vector2d edge_normal = Eigen::Vector2d::Zero();
 };
 
@@ -71,12 +72,14 @@ struct GaussNewtonResult {
   bool ok = false;  // false when the normal equations became singular or non-finite
 };
 
-// Minimises the sum of squared pixel residuals over all observations. A step
-// that does not lower the cost is halved (up to a few times) before stopping.
+// Minimises the sum of squared pixel residuals over all observations, each
+// weighted along an edge by 1 / along_edge_factor^2 (1: the plain pixel
+// cost). A step that does not lower the cost is halved (up to a few times)
+// before stopping.
 GaussNewtonResult RefinePoint(const PinholeIntrinsics& intrinsics,
                               const std::vector<PointObservation>& observations,
                               const Eigen::Vector3d& initial_point_in_world, int max_iterations,
-                              double convergence_step_m);
+                              double convergence_step_m, double along_edge_factor = 1.0);
 
 // Mean over observations of the pixel distance between measurement and
 // projection; +infinity when the point is behind any camera.

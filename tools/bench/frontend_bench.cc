@@ -13,7 +13,8 @@
 //   edgecarve-frontend-bench --drive DIR [--detector edge|harris|fast] [--step N]
 //       [--repeat N] [--threads N] [--cv-threads N] [--budget-ms X]
 //       [--klt-window N] [--klt-levels N] [--klt-predicted-levels N] [--klt-iterations N]
-//       [--fb] [--precision]
+//       [--no-fb] [--fb-max-px P] [--fb-along-edge F] [--weighted-gn]
+//       [--min-track-length N] [--max-track-length N] [--max-reprojection P]
 //       [--max-sigma M] [--along-edge F] [--edge-epipolar-deg A] [--canny-high T]
 //       [--gt-mesh PLY] [--lidar] [--export-map FILE]
 #include <opencv2/core/utility.hpp>
@@ -49,8 +50,8 @@ struct Args {
   int repeat = 3;
   int cv_threads = -1;  // -1: OpenCV's default
   double budget_ms = 0.0;
-  std::string gt_mesh;  // score against this mesh (PLY)
-  bool lidar = false;   // score against the drive's Velodyne scans
+  std::string gt_mesh;     // score against this mesh (PLY)
+  bool lidar = false;      // score against the drive's Velodyne scans
   std::string export_map;  // write the last run's back-end input here (core/carving/map_export.h)
 };
 
@@ -59,8 +60,9 @@ struct Args {
                "error: %s\nusage: edgecarve-frontend-bench --drive DIR [--detector "
                "edge|harris|fast] [--step N] [--repeat N] [--threads N] [--cv-threads N] "
                "[--budget-ms X] [--klt-window N] [--klt-levels N] [--klt-predicted-levels N] "
-               "[--klt-iterations N] [--fb] "
-               "[--precision] [--max-sigma M] [--along-edge F] [--edge-epipolar-deg A] "
+               "[--klt-iterations N] [--no-fb] [--fb-max-px P] [--fb-along-edge F] [--weighted-gn] "
+               "[--min-track-length N] [--max-track-length N] [--max-reprojection P] "
+               "[--max-sigma M] [--along-edge F] [--edge-epipolar-deg A] "
                "[--canny-high T] [--gt-mesh PLY] [--lidar] [--export-map FILE]\n",
                why);
   std::exit(2);
@@ -107,10 +109,22 @@ Args Parse(int argc, char** argv) {
           std::min(args.options.klt.predicted_max_level, args.options.klt.max_level);
     } else if (key == "--klt-predicted-levels") {
       args.options.klt.predicted_max_level = std::stoi(value());
-    } else if (key == "--fb") {
-      args.options.klt.forward_backward_check = true;
+    } else if (key == "--no-fb") {
+      args.options.klt.forward_backward_check = false;
     } else if (key == "--max-sigma") {
       args.options.estimation.max_position_sigma_m = std::stod(value());
+    } else if (key == "--fb-max-px") {
+      args.options.klt.forward_backward_max_px = std::stod(value());
+    } else if (key == "--fb-along-edge") {
+      args.options.klt.forward_backward_along_edge_factor = std::stod(value());
+    } else if (key == "--weighted-gn") {
+      args.options.estimation.weighted_refinement = true;
+    } else if (key == "--min-track-length") {
+      args.options.filters.min_track_length = std::stoi(value());
+    } else if (key == "--max-track-length") {
+      args.options.filters.max_track_length = std::stoi(value());
+    } else if (key == "--max-reprojection") {
+      args.options.estimation.max_mean_reprojection_px = std::stod(value());
     } else if (key == "--canny-high") {
       args.options.edge_points.canny_high = std::stod(value());
     } else if (key == "--edge-epipolar-deg") {
@@ -123,10 +137,6 @@ Args Parse(int argc, char** argv) {
       args.export_map = value();
     } else if (key == "--lidar") {
       args.lidar = true;
-    } else if (key == "--precision") {
-      // The profile that meets the synthetic ground-truth bounds (exact poses).
-      args.options.klt.forward_backward_check = true;
-      args.options.estimation.max_position_sigma_m = 0.15;
     } else {
       Usage(("unknown argument " + key).c_str());
     }

@@ -12,7 +12,8 @@ TEST(FrontendOptionsTest, DefaultsAreValidAndFollowThePaper) {
   EXPECT_EQ(options.edge_points.chain_step_px, 10);
   EXPECT_EQ(options.filters.max_epipolar_distance_px, 20.0);
   EXPECT_EQ(options.filters.min_displacement_px, 5.0);
-  EXPECT_EQ(options.filters.min_track_length, options.keyframe_period);
+  // l_min departs from the paper's T_k on purpose (frontend_options.h).
+  EXPECT_EQ(options.filters.min_track_length, 2);
   EXPECT_EQ(options.estimation.max_iterations, 50);
   EXPECT_EQ(options.estimation.max_mean_reprojection_px, 2.0);
   EXPECT_EQ(options.estimation.max_range_m, 40.0);
@@ -32,6 +33,7 @@ TEST(FrontendOptionsTest, InvalidFieldsAreNamed) {
   options.filters.min_track_length = 1;
   EXPECT_NE(options.Check().find("filters.min_track_length"), std::string::npos);
   options = FrontendOptions();
+  options.filters.min_track_length = 4;
   options.filters.max_track_length = 3;
   EXPECT_NE(options.Check().find("max_track_length"), std::string::npos);
   options = FrontendOptions();
@@ -43,6 +45,9 @@ TEST(FrontendOptionsTest, InvalidFieldsAreNamed) {
   options = FrontendOptions();
   options.estimation.along_edge_sigma_factor = 0.5;
   EXPECT_NE(options.Check().find("estimation.along_edge_sigma_factor"), std::string::npos);
+  options = FrontendOptions();
+  options.klt.forward_backward_along_edge_factor = 0.5;
+  EXPECT_NE(options.Check().find("klt.forward_backward_along_edge_factor"), std::string::npos);
   options = FrontendOptions();
   options.corners.fast_threshold = 0;
   EXPECT_NE(options.Check().find("corners.fast_threshold"), std::string::npos);

@@ -169,40 +169,24 @@ GroundTruthResult RunAgainstGroundTruth(const FrontendOptions& options) {
 constexpr double kMaxMedianWithin20m = 0.05;
 constexpr double kMaxFractionBeyondHalfMetre = 0.01;
 
-TEST(FrontendSimGroundTruthTest, PrecisionProfileMeetsTheGroundTruthBounds) {
-  // Exact poses allow the precision profile: forward-backward check and a
-  // 0.15 m bound on the predicted position uncertainty (aperture model of
-  // the defaults). It keeps 487 points per keyframe on KITTI, below the
-  // issue's 1000 (docs/FRONTEND.md).
-  FrontendOptions options;
-  options.klt.forward_backward_check = true;
-  options.estimation.max_position_sigma_m = 0.15;
-  const GroundTruthResult r = RunAgainstGroundTruth(options);
-  ASSERT_GT(r.points, 1000U);
-  EXPECT_GE(r.frames_with_car, 5);
-  EXPECT_GT(r.totals.rejected_forward_backward, 0);
-  EXPECT_GT(r.totals.rejected_uncertain, 0);
-  EXPECT_LE(r.median_within_20m_m, kMaxMedianWithin20m);
-  EXPECT_LT(r.farther_than_half_metre, kMaxFractionBeyondHalfMetre * static_cast<double>(r.points));
-  EXPECT_EQ(r.on_car, 0);
-}
-
-TEST(FrontendSimGroundTruthTest, DefaultsMeetTheMedianBoundOnly) {
-  // The defaults meet the issue's median bound. They do NOT meet its outlier
-  // and moving-car bounds (measured 6.7 % beyond 0.5 m, 7 points of the car):
-  // every configuration measured that keeps >= 1000 points per keyframe on
-  // KITTI leaves > 6 % here (docs/FRONTEND.md, "Defaults versus the
-  // ground-truth bounds"). The last two checks guard the measured level
-  // against regressions; they are not the issue's bounds.
+TEST(FrontendSimGroundTruthTest, DefaultsMeetTheGroundTruthBounds) {
+  // The same defaults keep >= 1000 points per keyframe on KITTI
+  // (frontend_kitti_test.cc). Measured: 4481 points, median 0.031 m, 35
+  // (0.78 %) beyond 0.5 m, none on the car (docs/FRONTEND.md).
   const GroundTruthResult r = RunAgainstGroundTruth(FrontendOptions());
   RecordProperty("median_within_20m_m", std::to_string(r.median_within_20m_m));
   RecordProperty("farther_than_half_metre", std::to_string(r.farther_than_half_metre));
   RecordProperty("points", std::to_string(r.points));
   RecordProperty("on_car", std::to_string(r.on_car));
   ASSERT_GT(r.points, 3000U);
+  EXPECT_GE(r.frames_with_car, 5);
+  // Both tests that make the bound: the forward-backward check and the
+  // position uncertainty each reject points here.
+  EXPECT_GT(r.totals.rejected_forward_backward, 0);
+  EXPECT_GT(r.totals.rejected_uncertain, 0);
   EXPECT_LE(r.median_within_20m_m, kMaxMedianWithin20m);
-  EXPECT_LT(r.farther_than_half_metre, 0.08 * static_cast<double>(r.points));
-  EXPECT_LE(r.on_car, 10);
+  EXPECT_LT(r.farther_than_half_metre, kMaxFractionBeyondHalfMetre * static_cast<double>(r.points));
+  EXPECT_EQ(r.on_car, 0);
 }
 
 }  // namespace
