@@ -1,11 +1,14 @@
 #include "core/carving/carver.h"
 
+#include <CGAL/iterator.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
 
 #include "core/carving/carver_impl_internal.h"
+#include "core/carving/manifold_tests_internal.h"
 #include "core/common/error.h"
 
 namespace edgecarve {
@@ -88,9 +91,18 @@ Carver::Impl::Impl(const CarverOptions& options, RetiredSurfaceSink* sink)
   spread_marks_dirty_ = (w2_ != 0 || w3_ != 0) && (!options_.require_traversal || threshold_ > w1_);
 }
 
+// CGAL counts finite cells by iterating over all of them; the infinite
+// cells (one per convex hull facet) are far fewer.
+std::uint64_t Carver::Impl::FiniteCellCount() const {
+  if (dt_.dimension() < 3) return dt_.number_of_finite_cells();
+  std::size_t infinite = 0;
+  dt_.incident_cells(dt_.infinite_vertex(), CGAL::Counting_output_iterator(&infinite));
+  return dt_.number_of_cells() - infinite;
+}
+
 CarverStats Carver::Impl::totals() const {
   CarverStats t = totals_;
-  t.cells = dt_.number_of_finite_cells();
+  t.cells = FiniteCellCount();
   t.vertices = dt_.number_of_vertices();
   t.o_cells = o_cells_;
   t.surface_triangles = boundary_facets_;
@@ -225,8 +237,8 @@ void Carver::Impl::FreePoint(std::uint32_t slot) {
 void Carver::Impl::RejectPoint(std::uint32_t slot) { FreePoint(slot); }
 
 void Carver::Impl::AssignIdsAround(Vertex v, std::uint8_t extra_flags) {
-  std::vector<Cell> cells;
-  dt_.incident_cells(v, std::back_inserter(cells));
+  static thread_local std::vector<Cell> cells;
+  carving_internal::IncidentCells(dt_, v, &cells);
   for (const Cell& c : cells) {
     if (c->info().id != 0) continue;
     c->info().id = next_cell_id_++;
@@ -317,6 +329,7 @@ void Carver::Impl::BootstrapInsert(std::vector<Candidate>* candidates) {
     }
   }
   ++epoch_;
+  ++count_epoch_;
 }
 
 void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
@@ -441,8 +454,10 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
                 shrunk_.end());
 
   // Phase D: insert. Cells of D not yet destroyed stay valid: only D cells
-  // and cells created in this batch can be in later conflict zones.
+  // and cells created in this batch can be in later conflict zones (whose
+  // vertices are new or vertices of D cells: their counts are invalidated).
   t = NowNs();
+  InvalidateCellCounts(destroyed);
   std::vector<std::uint32_t> new_rays;
   Cell insert_hint = hint;
   for (Candidate& cand : *candidates) {
@@ -478,9 +493,7 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
   // Phase E: retrace the affected rays, trace the new ones.
   t = NowNs();
   RetraceAround(affected);
-  for (std::uint32_t r : new_rays) {
-    if (TraceRay(r)) ++stats_.rays_traced;
-  }
+  TraceRays(new_rays, &stats_.rays_traced);
   stats_.trace_ns += NowNs() - t;
 }
 
@@ -539,7 +552,7 @@ CarverStats Carver::Impl::Update(const MapUpdate& update) {
   stats_.total_ns = NowNs() - start;
   AddCounts(stats_, &totals_);
   CarverStats out = stats_;
-  out.cells = dt_.number_of_finite_cells();
+  out.cells = FiniteCellCount();
   out.vertices = dt_.number_of_vertices();
   out.o_cells = o_cells_;
   out.surface_triangles = boundary_facets_;

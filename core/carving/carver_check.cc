@@ -84,6 +84,10 @@ std::string Carver::Impl::CheckInvariants() const {
     const auto it = expected.find(info.id);
     const Expected e = it == expected.end() ? Expected() : it->second;
     const std::int64_t vote = Vote(c);
+    if (VoteFromInflow(c, false) != vote && vote_errors++ < 5) {
+      problems << "cell " << info.id << " inflow vote " << VoteFromInflow(c, false)
+               << " differs from the 2-ring sum " << vote << "; ";
+    }
     const bool lateral_ok =
         std::equal(std::begin(e.lateral), std::end(e.lateral), std::begin(info.lateral));
     if ((e.vote != vote || e.traversals != info.traversals || !lateral_ok) && vote_errors++ < 5) {
@@ -138,7 +142,7 @@ std::string Carver::Impl::CheckInvariants() const {
       break;
     }
     // A cached incident-cell count claimed valid for this topology epoch.
-    if (v->info().cell_count_epoch == epoch_) {
+    if (v->info().cell_count_epoch == count_epoch_) {
       std::vector<Cell> star;
       dt_.incident_cells(v, std::back_inserter(star));
       if (star.size() != v->info().cell_count) {

@@ -140,17 +140,29 @@ class Carver::Impl {
   void RejectPoint(std::uint32_t slot);
   void FreePoint(std::uint32_t slot);
   std::uint32_t NewStamp() { return ++stamp_; }
+  std::uint64_t FiniteCellCount() const;
 
   // carver_votes.cc: walks and votes.
   Cell CameraCell(CameraRecord& camera, Cell hint);
   bool WalkRay(const RayRecord& ray, std::vector<carving_internal::WalkStep>* path) const;
   bool TraceRay(std::uint32_t ray_slot);
+  void TraceRays(const std::vector<std::uint32_t>& rays, std::uint64_t* traced);
   void UntraceRay(std::uint32_t ray_slot);
   void ApplyPath(const std::vector<carving_internal::WalkStep>& path, int sign,
                  std::uint64_t ray_entry);
   // The cell's vote: w1 per traversal plus the Inverse Cone spreading of the
-  // rays crossing its neighbours, from the counts of its 2-ring.
+  // rays crossing its neighbours, from the counts of its 2-ring. The
+  // straightforward 2-ring sum: the reference the self check compares the
+  // fast form against.
   std::int64_t Vote(Cell cell) const;
+  // The same value from the neighbours' inflows: sum over x's finite
+  // neighbours n of w2 * (n's lateral count toward x) + w3 * (Inflow(n) -
+  // x's lateral count toward n). With `memo` the inflows are memoised for
+  // the pass (neighbouring cells share them), without it nothing is written.
+  std::int64_t VoteFromInflow(Cell cell, bool memo) const;
+  // Sum of the lateral counts of n's finite neighbours across their facet
+  // toward n (what they spread into n).
+  std::uint64_t Inflow(Cell n) const;
   std::int64_t CachedVote(Cell cell) const;  // Vote() memoised for the current pass
   void MarkDirty(Cell cell);
   void MarkSpreadDirty(Cell c, int entry, int exit);
@@ -221,6 +233,13 @@ class Carver::Impl {
   std::uint32_t stamp_ = 0;
   std::uint32_t update_counter_ = 0;
   std::uint64_t epoch_ = 1;  // bumped whenever cells are destroyed
+  // Validity of the vertices' cached incident-cell counts. Bumped only by
+  // the bootstrap; otherwise the vertices whose star is about to change (the
+  // vertices of the cells an insertion or removal destroys) are invalidated
+  // one by one (InvalidateCellCounts), so the counts of the rest survive
+  // from update to update.
+  std::uint64_t count_epoch_ = 1;
+  void InvalidateCellCounts(const std::vector<Cell>& doomed_cells);
 
   std::vector<CameraRecord> cameras_;
   std::vector<std::uint32_t> free_cameras_;
@@ -246,6 +265,20 @@ class Carver::Impl {
   std::unordered_map<std::uint64_t, std::vector<Vertex>> buckets_;
   Eigen::Vector3d newest_camera_ = Eigen::Vector3d::Zero();
   bool have_camera_ = false;
+
+  // Parallel ray walks (TraceRays, RetraceAround): one job and one path per
+  // ray of the current batch, reused across batches and updates.
+  struct WalkJob {
+    std::uint32_t ray = 0;
+    Cell start;           // camera cell, located before the walks
+    std::uint8_t ok = 0;  // written by the job's walker thread only
+  };
+  static constexpr std::size_t kWalkBatch = 2048;  // few thread starts per update
+  // One thread: walk and apply one ray at a time (its cells still in cache).
+  std::size_t WalkBatch() const { return options_.num_threads > 1 ? kWalkBatch : 1; }
+  std::vector<WalkJob> walk_jobs_;
+  std::vector<std::vector<carving_internal::WalkStep>> walk_paths_;
+  std::vector<std::pair<std::size_t, std::size_t>> walk_groups_;  // plan ranges of one ray
 
   std::vector<Cell> dirty_;   // cells whose vote may have risen in this update
   std::vector<Cell> shrunk_;  // cells removed from O in this update

@@ -49,11 +49,20 @@ bool Carver::Impl::CanLeave(Cell c) const {
 }
 
 bool Carver::Impl::SingleCellTest(Cell c, bool adding) const {
-  return carving_internal::SingleCellTest(dt_, c, adding, epoch_);
+  return carving_internal::SingleCellTest(dt_, c, adding, count_epoch_);
 }
 
 bool Carver::Impl::IsRegular(Vertex v) const {
-  return carving_internal::IsRegularVertex(dt_, v, epoch_);
+  return carving_internal::IsRegularVertex(dt_, v, count_epoch_);
+}
+
+// Every vertex whose star an insertion or removal changes is a vertex of a
+// cell it destroys (a new cell joins the new vertex, or the removed one's
+// neighbours, to a facet of the destroyed region).
+void Carver::Impl::InvalidateCellCounts(const std::vector<Cell>& doomed_cells) {
+  for (const Cell& c : doomed_cells) {
+    for (int i = 0; i < 4; ++i) c->vertex(i)->info().cell_count_epoch = 0;
+  }
 }
 
 void Carver::Impl::UpdateBoundaryFacet(Cell c, int i) {
@@ -106,8 +115,9 @@ void Carver::Impl::SetO(Cell c, bool in_o) {
 // every vertex of those cells stay regular.
 bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* changed) {
   static thread_local std::vector<Cell> cells;
-  cells.clear();
-  dt_.incident_cells(v, std::back_inserter(cells));
+  carving_internal::IncidentCells(dt_, v, &cells);
+  v->info().cell_count = static_cast<std::uint32_t>(cells.size());  // for IsRegular later
+  v->info().cell_count_epoch = count_epoch_;
   static thread_local std::vector<Cell> group;
   group.clear();
   for (const Cell& c : cells) {
@@ -247,8 +257,7 @@ void Carver::Impl::VertexRingRegion(const std::vector<Cell>& seed, int rings, st
         const Vertex v = f->vertex(i);
         if (dt_.is_infinite(v) || v->info().visit == expanded) continue;
         v->info().visit = expanded;
-        cells.clear();
-        dt_.incident_cells(v, std::back_inserter(cells));
+        carving_internal::IncidentCells(dt_, v, &cells);
         for (const Cell& c : cells) {
           if (c->info().stamp == stamp) continue;
           c->info().stamp = stamp;

@@ -142,6 +142,9 @@ void Carver::Impl::RemoveRetiredVertices(const std::vector<Vertex>& candidates,
     pt.rays.clear();
   }
   const AffectedRays affected = UntraceAround(destroyed);
+  // The fillers' vertices are vertices of `destroyed` cells (the stars of
+  // the removed vertices, taken before any removal).
+  InvalidateCellCounts(destroyed);
   std::vector<Cell> fresh;
   for (const Vertex& v : removable) {
     if (v->info().kind == VertexKind::kPoint) {

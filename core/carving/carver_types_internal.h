@@ -46,6 +46,10 @@ struct CellInfo {
   // or shrink pass, where no count changes).
   std::int64_t vote_cache = 0;
   std::uint32_t vote_epoch = 0;
+  // Inflow memo (same validity): the lateral counts of all finite
+  // neighbours across their facets toward this cell (Carver::Impl::Inflow).
+  std::uint32_t inflow_epoch = 0;
+  std::uint64_t inflow_cache = 0;
   // Live surface: bit i set when facet i is a boundary facet of O owned by
   // this O cell; boundary_slot is its index in the carver's boundary list.
   std::uint32_t boundary_slot = kNoSlot;
@@ -68,7 +72,8 @@ struct VertexInfo {
   std::uint32_t stamp = 0;  // scratch marker (shrink regions)
   std::uint32_t visit = 0;  // scratch marker (vertices expanded by ring regions)
   // Number of incident cells (infinite ones included), valid while
-  // cell_count_epoch equals the carver's topology epoch: with o_cells it
+  // cell_count_epoch equals the carver's count epoch (reset to 0 when the
+  // star changes): with o_cells it
   // answers "does v touch a cell outside O" without enumerating its star.
   std::uint32_t cell_count = 0;
   std::uint64_t cell_count_epoch = 0;

@@ -9,12 +9,39 @@ namespace {
 bool InO(Cell c) { return (c->info().flags & kInO) != 0; }
 }  // namespace
 
+void IncidentCells(const Dt& dt, Vertex v, std::vector<Cell>* cells) {
+  cells->clear();
+  if (dt.dimension() != 3) {
+    dt.incident_cells(v, std::back_inserter(*cells));
+    return;
+  }
+  static thread_local std::vector<Cell> stack;
+  stack.clear();
+  const Cell d = v->cell();
+  d->tds_data().mark_in_conflict();
+  cells->push_back(d);
+  stack.push_back(d);
+  while (!stack.empty()) {
+    const Cell c = stack.back();
+    stack.pop_back();
+    for (int i = 0; i < 4; ++i) {
+      if (c->vertex(i) == v) continue;
+      const Cell next = c->neighbor(i);
+      if (!next->tds_data().is_clear()) continue;
+      next->tds_data().mark_in_conflict();
+      cells->push_back(next);
+      stack.push_back(next);
+    }
+  }
+  for (const Cell& c : *cells) c->tds_data().clear();
+}
+
 std::uint32_t IncidentCellCount(const Dt& dt, Vertex v, std::uint64_t topology_epoch) {
   VertexInfo& info = v->info();
   if (info.cell_count_epoch != topology_epoch) {
-    std::size_t n = 0;
-    dt.incident_cells(v, CGAL::Counting_output_iterator(&n));
-    info.cell_count = static_cast<std::uint32_t>(n);
+    static thread_local std::vector<Cell> cells;
+    IncidentCells(dt, v, &cells);
+    info.cell_count = static_cast<std::uint32_t>(cells.size());
     info.cell_count_epoch = topology_epoch;
   }
   return info.cell_count;
@@ -63,11 +90,16 @@ void RecountIncidentO(const Dt& dt) {
 
 // v is regular when its link in the boundary of O is empty or one cycle.
 bool IsRegularVertex(const Dt& dt, Vertex v, std::uint64_t topology_epoch) {
-  const std::uint32_t in_o = v->info().o_cells;
-  if (in_o == 0 || in_o == IncidentCellCount(dt, v, topology_epoch)) return true;
+  VertexInfo& info = v->info();
+  const std::uint32_t in_o = info.o_cells;
+  if (in_o == 0) return true;
+  if (info.cell_count_epoch == topology_epoch && in_o == info.cell_count) return true;
+  // Enumerated once: the star gives the count as well.
   static thread_local std::vector<Cell> cells;
-  cells.clear();
-  dt.incident_cells(v, std::back_inserter(cells));
+  IncidentCells(dt, v, &cells);
+  info.cell_count = static_cast<std::uint32_t>(cells.size());
+  info.cell_count_epoch = topology_epoch;
+  if (in_o == info.cell_count) return true;
   return IsRegularStar(v, cells);
 }
 

@@ -14,10 +14,18 @@ namespace edgecarve::carving_internal {
 // F = 2 the ring of the edge joining the two opposite vertices, F >= 3
 // nothing. True when adding (or removing) c keeps the boundary of O a
 // 2-manifold. Infinite cells count as outside O. Needs every vertex's
-// o_cells count to match the kInO flags. `topology_epoch` (> 0) must change
-// whenever cells are created or destroyed: the vertices' incident cell
-// counts are cached under it (IncidentCellCount).
+// o_cells count to match the kInO flags. `topology_epoch` (> 0) validates
+// the vertices' cached incident-cell counts (IncidentCellCount): it must
+// change whenever cells are created or destroyed, unless the caller resets
+// cell_count_epoch of every vertex whose star changed (the carver does).
 bool SingleCellTest(const Dt& dt, Cell c, bool adding, std::uint64_t topology_epoch);
+
+// The cells incident to v (infinite ones included) into *cells (cleared
+// first), in the order CGAL's incident_cells gives them: the same depth-first
+// walk over the star with the cells' TDS marks, minus its per-call heap
+// stack and buffer (the hot loops enumerate stars thousands of times per
+// keyframe). Not thread-safe (writes the marks), like incident_cells.
+void IncidentCells(const Dt& dt, Vertex v, std::vector<Cell>* cells);
 
 // Number of cells incident to v (infinite ones included), enumerated once
 // per topology epoch and cached in v's info.
