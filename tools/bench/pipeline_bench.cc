@@ -23,7 +23,11 @@
 //
 //   edgecarve-benchmark --drive DIR [--detector edge|harris|fast] [--step T_EDGES]
 //       [--ich 0|1] [--frames N] [--mesh OUT.ply] [--json] [--no-snapshot]
-//       [--threads N]
+//       [--threads N] [--max-sigma M]
+//
+// --max-sigma sets the front-end's position-uncertainty bound
+// (frontend.estimation.max_position_sigma_m, m); the installed daemon
+// configuration uses 0.45 (config/edgecarved.yaml, docs/FRONTEND.md).
 //
 // On a shared machine report the load too (`uptime`): wall times grow with it.
 #include <nlohmann/json.hpp>
@@ -64,7 +68,7 @@ int Usage(const std::string& why) {
   std::fprintf(stderr,
                "error: %s\nusage: edgecarve-benchmark --drive DIR [--detector edge|harris|fast] "
                "[--step T_EDGES] [--ich 0|1] [--frames N] [--mesh OUT.ply] [--json] "
-               "[--no-snapshot] [--threads N]\n",
+               "[--no-snapshot] [--threads N] [--max-sigma M]\n",
                why.c_str());
   return 2;
 }
@@ -106,6 +110,8 @@ std::string Parse(int argc, char** argv, Args* args) {
       args->mesh_out = value();
     } else if (key == "--threads") {
       args->frontend.num_threads = std::stoi(value());
+    } else if (key == "--max-sigma") {
+      args->frontend.estimation.max_position_sigma_m = std::stod(value());
     } else {
       return "unknown argument " + key;
     }
