@@ -275,5 +275,50 @@ TEST(TriangulationTest, AlongEdgeNoiseInflatesTheSigmaOfEdgesAlongTheEpipolarLin
       corner.position_sigma_m, 1e-12);
 }
 
+TEST(TriangulationTest, WeightedRefinementKeepsASlidingEdgePointOnItsEdge) {
+  // KLT on an edge slides along it: each measurement of a point on a 3D edge
+  // is off along the image edge. The plain pixel cost turns the slides into
+  // a position error in any direction; with the aperture weights the
+  // estimate moves along the 3D edge (still on the surface) instead.
+  const PinholeIntrinsics k = KittiLikeCamera();
+  const auto poses = DrivingPoses(6);
+  const Eigen::Vector3d edge_point(4.0, 1.2, 15.0);
+  const Eigen::Vector3d edge_direction = Eigen::Vector3d(0.0, 1.0, 0.3).normalized();
+  auto distance_to_edge = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d d = p - edge_point;
+    return (d - d.dot(edge_direction) * edge_direction).norm();
+  };
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> slide(-2.0, 2.0);  // pixels along the image edge
+  double plain_sum = 0.0, weighted_sum = 0.0;
+  constexpr int kTrials = 50;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    auto observations = Observe(k, poses, edge_point, 0.0, &rng);
+    ASSERT_EQ(observations.size(), poses.size());
+    for (auto& o : observations) {
+      const Eigen::Vector3d a = o.camera_from_world * edge_point;
+      const Eigen::Vector3d b = o.camera_from_world * (edge_point + edge_direction);
+      const Eigen::Vector2d tangent = (*k.Project(b) - *k.Project(a)).normalized();
+      o.edge_normal = Eigen::Vector2d(-tangent.y(), tangent.x());
+      o.pixel += slide(rng) * tangent;
+    }
+    const Eigen::Vector3d start = edge_point + Eigen::Vector3d(0.2, -0.1, 0.5);
+    const GaussNewtonResult plain = RefinePoint(k, observations, start, 50, 1e-9, 1.0);
+    const GaussNewtonResult weighted = RefinePoint(k, observations, start, 50, 1e-9, 3.0);
+    ASSERT_TRUE(plain.ok);
+    ASSERT_TRUE(weighted.ok);
+    plain_sum += distance_to_edge(plain.point_in_world);
+    weighted_sum += distance_to_edge(weighted.point_in_world);
+  }
+  EXPECT_LT(weighted_sum, 0.5 * plain_sum);
+  // Exact measurements are fitted exactly either way.
+  const auto exact = Observe(k, poses, edge_point, 0.0, &rng);
+  EXPECT_LT((RefinePoint(k, exact, edge_point + Eigen::Vector3d(0.3, 0.1, 1.0), 50, 1e-12, 3.0)
+                 .point_in_world -
+             edge_point)
+                .norm(),
+            1e-6);
+}
+
 }  // namespace
 }  // namespace edgecarve
