@@ -11,29 +11,7 @@ bool InO(Cell c) { return (c->info().flags & kInO) != 0; }
 
 void IncidentCells(const Dt& dt, Vertex v, std::vector<Cell>* cells) {
   cells->clear();
-  if (dt.dimension() != 3) {
-    dt.incident_cells(v, std::back_inserter(*cells));
-    return;
-  }
-  static thread_local std::vector<Cell> stack;
-  stack.clear();
-  const Cell d = v->cell();
-  d->tds_data().mark_in_conflict();
-  cells->push_back(d);
-  stack.push_back(d);
-  while (!stack.empty()) {
-    const Cell c = stack.back();
-    stack.pop_back();
-    for (int i = 0; i < 4; ++i) {
-      if (c->vertex(i) == v) continue;
-      const Cell next = c->neighbor(i);
-      if (!next->tds_data().is_clear()) continue;
-      next->tds_data().mark_in_conflict();
-      cells->push_back(next);
-      stack.push_back(next);
-    }
-  }
-  for (const Cell& c : *cells) c->tds_data().clear();
+  dt.incident_cells(v, std::back_inserter(*cells));
 }
 
 std::uint32_t IncidentCellCount(const Dt& dt, Vertex v, std::uint64_t topology_epoch) {

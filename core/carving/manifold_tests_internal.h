@@ -21,10 +21,8 @@ namespace edgecarve::carving_internal {
 bool SingleCellTest(const Dt& dt, Cell c, bool adding, std::uint64_t topology_epoch);
 
 // The cells incident to v (infinite ones included) into *cells (cleared
-// first), in the order CGAL's incident_cells gives them: the same depth-first
-// walk over the star with the cells' TDS marks, minus its per-call heap
-// stack and buffer (the hot loops enumerate stars thousands of times per
-// keyframe). Not thread-safe (writes the marks), like incident_cells.
+// first, so callers can reuse one buffer): CGAL's incident_cells. Not
+// thread-safe (it writes the cells' TDS marks).
 void IncidentCells(const Dt& dt, Vertex v, std::vector<Cell>* cells);
 
 // Number of cells incident to v (infinite ones included), enumerated once
