@@ -31,6 +31,8 @@ budget:
 frontend:
   estimation:
     # The front-end's default, 0.16 m, keeps its point cloud within 0.5 m of
-    # the surface; the mesh gains from the farther, less certain points (KITTI
-    # sample: gt -> mesh mean 0.34 m instead of 0.57 m; docs/FRONTEND.md).
-    max_position_sigma_m: 0.45
+    # the surface. The mesh gains from the farther, less certain points: the
+    # rays still carve the right free space and the surface reaches farther
+    # (KITTI sample: mean Velodyne-to-mesh distance 0.28 m instead of 0.57 m,
+    # mesh-to-Velodyne 0.54 m instead of 0.50 m; docs/CARVING.md).
+    max_position_sigma_m: 1.0
