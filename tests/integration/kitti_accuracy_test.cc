@@ -34,10 +34,10 @@ TEST(KittiEndToEnd, InstalledConfigurationMeetsTheAccuracyGoal) {
   // The replay root is the folder holding <date>/<date>_drive_<n>_sync.
   const fs::path replay_root = drive.parent_path().parent_path();
   const fs::path config = fs::path(EDGECARVE_SOURCE_DIR) / "config" / "edgecarved.yaml";
-  const std::string daemon = BuiltProgram("edgecarved").string() + " --config " +
-                             config.string() + " --replay " + replay_root.string() +
-                             " --state-dir " + (dir / "state").string() + " --socket " +
-                             (dir / "q.sock").string() + " --rate max --once";
+  const std::string daemon = BuiltProgram("edgecarved").string() + " --config " + config.string() +
+                             " --replay " + replay_root.string() + " --state-dir " +
+                             (dir / "state").string() + " --socket " + (dir / "q.sock").string() +
+                             " --rate max --once";
   std::string daemon_log;
   ASSERT_EQ(RunCommand(daemon, &daemon_log), 0) << daemon_log;
   const fs::path mesh = dir / "state" / "latest.ply";
