@@ -353,7 +353,6 @@ void VisitOptions(V& v, CarverOptions& o) {
   v.Field("max_cells", o.max_cells);
   v.Field("exclude_steiner_triangles", o.exclude_steiner_triangles);
   v.Field("artifact_angle_deg", o.artifact_angle_deg);
-  v.Field("num_threads", o.num_threads);
 }
 
 template <typename V>

@@ -65,6 +65,7 @@ void AddCounts(const CarverStats& s, CarverStats* t) {
   t->walk_failures += s.walk_failures;
   t->group_attempts += s.group_attempts;
   t->group_successes += s.group_successes;
+  t->group_skipped += s.group_skipped;
   t->cells_added_to_o += s.cells_added_to_o;
   t->cells_removed_from_o += s.cells_removed_from_o;
   t->cells_retired += s.cells_retired;
@@ -89,6 +90,7 @@ Carver::Impl::Impl(const CarverOptions& options, RetiredSurfaceSink* sink)
   w3_ = options_.inverse_cone_enabled ? VoteUnits(options_.w3) : 0;
   threshold_ = VoteUnits(options_.free_vote_threshold);
   spread_marks_dirty_ = (w2_ != 0 || w3_ != 0) && (!options_.require_traversal || threshold_ > w1_);
+  group_memo_adding_ = options_.require_traversal && w1_ >= threshold_;
 }
 
 // CGAL counts finite cells by iterating over all of them; the infinite

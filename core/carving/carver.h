@@ -73,6 +73,9 @@ struct CarverStats {
   std::uint64_t walk_failures = 0;
   std::uint64_t group_attempts = 0;  // several-at-once steps tried (grow and shrink)
   std::uint64_t group_successes = 0;
+  // Of group_attempts: skipped because an earlier attempt at the same vertex
+  // failed and nothing it depends on changed since (same outcome).
+  std::uint64_t group_skipped = 0;
   std::uint64_t cells_added_to_o = 0;
   std::uint64_t cells_removed_from_o = 0;
   std::uint64_t cells_retired = 0;

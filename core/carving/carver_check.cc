@@ -151,6 +151,42 @@ std::string Carver::Impl::CheckInvariants() const {
         break;
       }
     }
+    // A numbered star: every cell knows its number and o_mask its O flags.
+    const carving_internal::VertexInfo& vi = v->info();
+    if (vi.numbered != 0 && vi.changed <= vi.numbered) {
+      std::vector<Cell> star;
+      dt_.incident_cells(v, std::back_inserter(star));
+      std::uint64_t mask[2] = {0, 0};
+      std::uint64_t seen[2] = {0, 0};
+      bool slots_ok = star.size() <= carving_internal::kMaxNumberedStar;
+      for (const Cell& c : star) {
+        const std::uint8_t slot = c->info().star_slot[c->index(v)];
+        const std::uint64_t bit = std::uint64_t{1} << (slot & 63);
+        if (slot >= star.size() || (seen[slot >> 6] & bit) != 0) {
+          slots_ok = false;  // out of range or two cells with one number
+          break;
+        }
+        seen[slot >> 6] |= bit;
+        if (InO(c)) mask[slot >> 6] |= bit;
+      }
+      if (!slots_ok || mask[0] != vi.o_mask[0] || mask[1] != vi.o_mask[1]) {
+        problems << "vertex " << vi.key << " star numbering or O mask is stale; ";
+        break;
+      }
+    }
+    // A several-at-once memo claimed valid: the step, evaluated now, must
+    // still change nothing and be counted the same way.
+    const bool adding = (vi.group_memo & carving_internal::kGroupMemoAdding) != 0;
+    bool attempted = false;
+    if (GroupMemoValid(v, adding, &attempted)) {
+      std::vector<Cell> star;
+      std::vector<Cell> group;
+      Vertex blocker;
+      if (EvaluateGroupChange(v, adding, &star, &group, &blocker) || group.empty() == attempted) {
+        problems << "vertex " << v->info().key << " several-at-once memo is stale; ";
+        break;
+      }
+    }
   }
   if (o_count != o_cells_) problems << "O count " << o_cells_ << " vs " << o_count << "; ";
   if (boundary.size() != boundary_facets_) {

@@ -206,6 +206,25 @@ class Carver::Impl {
   void Grow();
   void Shrink(std::uint32_t in_region, const std::vector<Cell>& targets);
   bool TryGroupChange(Vertex v, bool adding, std::vector<Cell>* changed);
+  // The several-at-once step at v evaluated without changing anything:
+  // *star gets v's incident cells, *group the cells it would change (empty:
+  // none can), *blocker the vertex that would not stay regular (null: v
+  // itself, or none). True when the step would be kept.
+  bool EvaluateGroupChange(Vertex v, bool adding, std::vector<Cell>* star, std::vector<Cell>* group,
+                           Vertex* blocker) const;
+  // True when v's memo says the step cannot be kept (and whether it would
+  // be counted as an attempt).
+  bool GroupMemoValid(Vertex v, bool adding, bool* attempted) const;
+  bool GroupMemoUsable(bool adding) const { return !adding || group_memo_adding_; }
+  // Numbers v's star (given in `star`) unless it is numbered already; false
+  // when it is too large to be.
+  bool NumberStar(Vertex v, const std::vector<Cell>& star);
+  // Records a change in the stars of c's vertices other than an O flag
+  // (invalidates their numbering and memos).
+  void TouchVertices(Cell c) {
+    const std::uint64_t t = ++change_clock_;
+    for (int i = 0; i < 4; ++i) c->vertex(i)->info().changed = t;
+  }
   void VertexRingRegion(const std::vector<Cell>& seed, int rings, std::uint32_t stamp,
                         std::vector<Cell>* region);
 
@@ -239,6 +258,12 @@ class Carver::Impl {
   // one by one (InvalidateCellCounts), so the counts of the rest survive
   // from update to update.
   std::uint64_t count_epoch_ = 1;
+  // Clock of the vertices' `changed` stamps (several-at-once memo).
+  std::uint64_t change_clock_ = 1;
+  // Whether an adding step's cells depend only on flags and traversals
+  // (CanJoin does not read the vote): require_traversal and w1 >= the
+  // threshold. Otherwise adding steps are not memoised.
+  bool group_memo_adding_ = false;
   void InvalidateCellCounts(const std::vector<Cell>& doomed_cells);
 
   std::vector<CameraRecord> cameras_;
@@ -265,20 +290,6 @@ class Carver::Impl {
   std::unordered_map<std::uint64_t, std::vector<Vertex>> buckets_;
   Eigen::Vector3d newest_camera_ = Eigen::Vector3d::Zero();
   bool have_camera_ = false;
-
-  // Parallel ray walks (TraceRays, RetraceAround): one job and one path per
-  // ray of the current batch, reused across batches and updates.
-  struct WalkJob {
-    std::uint32_t ray = 0;
-    Cell start;           // camera cell, located before the walks
-    std::uint8_t ok = 0;  // written by the job's walker thread only
-  };
-  static constexpr std::size_t kWalkBatch = 2048;  // few thread starts per update
-  // One thread: walk and apply one ray at a time (its cells still in cache).
-  std::size_t WalkBatch() const { return options_.num_threads > 1 ? kWalkBatch : 1; }
-  std::vector<WalkJob> walk_jobs_;
-  std::vector<std::vector<carving_internal::WalkStep>> walk_paths_;
-  std::vector<std::pair<std::size_t, std::size_t>> walk_groups_;  // plan ranges of one ray
 
   std::vector<Cell> dirty_;   // cells whose vote may have risen in this update
   std::vector<Cell> shrunk_;  // cells removed from O in this update

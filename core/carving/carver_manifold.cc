@@ -60,8 +60,13 @@ bool Carver::Impl::IsRegular(Vertex v) const {
 // cell it destroys (a new cell joins the new vertex, or the removed one's
 // neighbours, to a facet of the destroyed region).
 void Carver::Impl::InvalidateCellCounts(const std::vector<Cell>& doomed_cells) {
+  const std::uint64_t t = ++change_clock_;
   for (const Cell& c : doomed_cells) {
-    for (int i = 0; i < 4; ++i) c->vertex(i)->info().cell_count_epoch = 0;
+    for (int i = 0; i < 4; ++i) {
+      carving_internal::VertexInfo& info = c->vertex(i)->info();
+      info.cell_count_epoch = 0;
+      info.changed = t;
+    }
   }
 }
 
@@ -105,29 +110,76 @@ void Carver::Impl::SetO(Cell c, bool in_o) {
     for (int i = 0; i < 4; ++i) --c->vertex(i)->info().o_cells;
   }
   for (int i = 0; i < 4; ++i) {
+    const std::uint8_t slot = c->info().star_slot[i];
+    if (slot != carving_internal::kNoStarSlot) {
+      c->vertex(i)->info().o_mask[slot >> 6] ^= std::uint64_t{1} << (slot & 63);
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
     UpdateBoundaryFacet(c, i);
     const Cell n = c->neighbor(i);
     UpdateBoundaryFacet(n, n->index(c));
   }
 }
 
-// Adds (or removes) every changeable cell at v at once, kept only if v and
-// every vertex of those cells stay regular.
-bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* changed) {
-  static thread_local std::vector<Cell> cells;
+// What a several-at-once step at v reads: v's star (topology, O flags, and
+// which cells may change: flags and traversals, the vote only when adding
+// without GroupMemoUsable), and the stars of the vertices of the cells it
+// would change (their regularity). A step that changed nothing leaves a
+// memo: while v's star and the star of the vertex that refused it are
+// unchanged, the step refuses again (the other vertices it checked do not
+// matter: one irregular vertex suffices).
+bool Carver::Impl::GroupMemoValid(Vertex v, bool adding, bool* attempted) const {
+  const carving_internal::VertexInfo& info = v->info();
+  const std::uint64_t t = info.group_memo_time;
+  if (t == 0 || info.changed > t) return false;
+  if (((info.group_memo & carving_internal::kGroupMemoAdding) != 0) != adding) return false;
+  if (!GroupMemoUsable(adding)) return false;
+  if (info.o_mask[0] != info.group_memo_mask[0] || info.o_mask[1] != info.group_memo_mask[1]) {
+    return false;
+  }
+  // The blocker is alive: removing it would have destroyed a cell of v's
+  // star (the cells it shared with v), which stamps v.
+  const carving_internal::VertexInfo* blocker = info.group_memo_blocker;
+  if (blocker != nullptr &&
+      (blocker->changed > t || blocker->o_mask[0] != info.group_memo_blocker_mask[0] ||
+       blocker->o_mask[1] != info.group_memo_blocker_mask[1])) {
+    return false;
+  }
+  *attempted = (info.group_memo & carving_internal::kGroupMemoAttempted) != 0;
+  return true;
+}
+
+bool Carver::Impl::NumberStar(Vertex v, const std::vector<Cell>& star) {
+  carving_internal::VertexInfo& info = v->info();
+  if (info.numbered != 0 && info.changed <= info.numbered) return true;
+  if (star.size() > carving_internal::kMaxNumberedStar) return false;
+  info.o_mask[0] = 0;
+  info.o_mask[1] = 0;
+  for (std::size_t k = 0; k < star.size(); ++k) {
+    const Cell& c = star[k];
+    c->info().star_slot[c->index(v)] = static_cast<std::uint8_t>(k);
+    if (InO(c)) info.o_mask[k >> 6] |= std::uint64_t{1} << (k & 63);
+  }
+  info.numbered = change_clock_;
+  return true;
+}
+
+bool Carver::Impl::EvaluateGroupChange(Vertex v, bool adding, std::vector<Cell>* star,
+                                       std::vector<Cell>* group, Vertex* blocker) const {
+  std::vector<Cell>& cells = *star;
   carving_internal::IncidentCells(dt_, v, &cells);
   v->info().cell_count = static_cast<std::uint32_t>(cells.size());  // for IsRegular later
   v->info().cell_count_epoch = count_epoch_;
-  static thread_local std::vector<Cell> group;
-  group.clear();
+  *blocker = Vertex();
+  group->clear();
   for (const Cell& c : cells) {
-    if (adding ? CanJoin(c) : CanLeave(c)) group.push_back(c);
+    if (adding ? CanJoin(c) : CanLeave(c)) group->push_back(c);
   }
-  if (group.empty()) return false;
-  ++stats_.group_attempts;
+  if (group->empty()) return false;
   // Trial flip, o_cells included (the regularity test reads it).
   auto flip = [&](bool into_o) {
-    for (const Cell& c : group) {
+    for (const Cell& c : *group) {
       c->info().flags ^= kInO;
       for (int i = 0; i < 4; ++i) {
         std::uint32_t& n = c->vertex(i)->info().o_cells;
@@ -142,7 +194,7 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
   if (ok) {
     static thread_local std::vector<Vertex> to_check;
     to_check.clear();
-    for (const Cell& c : group) {
+    for (const Cell& c : *group) {
       for (int i = 0; i < 4; ++i) {
         const Vertex w = c->vertex(i);
         if (w != v && std::find(to_check.begin(), to_check.end(), w) == to_check.end()) {
@@ -153,12 +205,50 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
     for (const Vertex& w : to_check) {
       if (!IsRegular(w)) {
         ok = false;
+        *blocker = w;
         break;
       }
     }
   }
   flip(!adding);
-  if (!ok) return false;
+  return ok;
+}
+
+// Adds (or removes) every changeable cell at v at once, kept only if v and
+// every vertex of those cells stay regular.
+bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* changed) {
+  bool attempted = false;
+  if (GroupMemoValid(v, adding, &attempted)) {
+    if (attempted) {
+      ++stats_.group_attempts;
+      ++stats_.group_skipped;
+    }
+    return false;
+  }
+  static thread_local std::vector<Cell> star;
+  static thread_local std::vector<Cell> group;
+  Vertex blocker;
+  const bool ok = EvaluateGroupChange(v, adding, &star, &group, &blocker);
+  if (!group.empty()) ++stats_.group_attempts;
+  if (!ok) {
+    carving_internal::VertexInfo& info = v->info();
+    info.group_memo_time = 0;
+    if (!GroupMemoUsable(adding) || !NumberStar(v, star)) return false;
+    if (blocker != Vertex()) {
+      carving_internal::IncidentCells(dt_, blocker, &star);
+      if (!NumberStar(blocker, star)) return false;
+      info.group_memo_blocker_mask[0] = blocker->info().o_mask[0];
+      info.group_memo_blocker_mask[1] = blocker->info().o_mask[1];
+    }
+    info.group_memo_time = change_clock_;
+    info.group_memo_mask[0] = info.o_mask[0];
+    info.group_memo_mask[1] = info.o_mask[1];
+    info.group_memo_blocker = blocker == Vertex() ? nullptr : &blocker->info();
+    info.group_memo =
+        static_cast<std::uint8_t>((adding ? carving_internal::kGroupMemoAdding : 0) |
+                                  (group.empty() ? 0 : carving_internal::kGroupMemoAttempted));
+    return false;
+  }
   ++stats_.group_successes;
   for (const Cell& c : group) SetO(c, adding);
   changed->insert(changed->end(), group.begin(), group.end());

@@ -38,7 +38,6 @@ std::string CarverOptions::Check() const {
       artifact_angle_deg >= 180.0) {
     return "artifact_angle_deg must be in (0, 180)";
   }
-  if (num_threads < 1 || num_threads > 64) return "num_threads must be in [1, 64]";
   return "";
 }
 

@@ -63,14 +63,6 @@ struct CarverOptions {
   // centre within max_ray_length_m (degrees).
   double artifact_angle_deg = 5.0;
 
-  // Threads walking viewing rays (new rays and retraces after insertion).
-  // Walks only read the triangulation; their counts are applied on the
-  // calling thread in ray order, so results do not depend on this. 1: no
-  // extra thread. Default 1: on the shared 2-core machine (other work on
-  // the second core, as the front-end is in the daemon) 2 threads did not
-  // lower the wall time per KITTI keyframe (docs/CARVING.md).
-  int num_threads = 1;
-
   // Empty when valid, else the reason.
   std::string Check() const;
 };

@@ -56,6 +56,7 @@ void Carver::Impl::EmitAndRetire(const std::vector<Cell>& cells) {
   }
   for (const Cell& x : cells) {
     x->info().flags |= kRetired;
+    TouchVertices(x);
     if (InO(x)) --o_cells_;  // o_cells_ counts live O cells
   }
   for (const Cell& x : cells) {
@@ -83,7 +84,9 @@ void Carver::Impl::LockAround(const std::vector<Cell>& retired) {
       around.clear();
       dt_.incident_cells(v, std::back_inserter(around));
       for (const Cell& d : around) {
-        if (!dt_.is_infinite(d) && !(d->info().flags & kRetired)) d->info().flags |= kLocked;
+        if (dt_.is_infinite(d) || (d->info().flags & (kRetired | kLocked))) continue;
+        d->info().flags |= kLocked;
+        TouchVertices(d);
       }
     }
   }

@@ -18,6 +18,10 @@ using Point = K::Point_3;
 
 inline constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
 
+// Stars of at most this many cells are numbered (several-at-once memo).
+inline constexpr std::uint8_t kNoStarSlot = 0xFF;
+inline constexpr std::size_t kMaxNumberedStar = 128;
+
 // Cell flags.
 inline constexpr std::uint8_t kInO = 1;      // outside set O (carved, free space)
 inline constexpr std::uint8_t kLocked = 2;   // O-status frozen (near retired space)
@@ -55,6 +59,9 @@ struct CellInfo {
   std::uint32_t boundary_slot = kNoSlot;
   std::uint8_t boundary_mask = 0;
   std::uint8_t flags = 0;
+  // Number of this cell in the star of its vertex i (VertexInfo::o_mask),
+  // kNoStarSlot: none.
+  std::uint8_t star_slot[4] = {kNoStarSlot, kNoStarSlot, kNoStarSlot, kNoStarSlot};
   // (ray slot << 32 | ray generation) of rays that traversed this cell;
   // entries whose generation no longer matches are stale and compacted lazily.
   std::vector<std::uint64_t> rays;
@@ -77,9 +84,30 @@ struct VertexInfo {
   // answers "does v touch a cell outside O" without enumerating its star.
   std::uint32_t cell_count = 0;
   std::uint64_t cell_count_epoch = 0;
-  bool doomed = false;        // about to be removed (retirement)
-  bool near_retired = false;  // incident to a retired cell: its cells are locked
+  // Memo of a several-at-once step at this vertex that changed nothing
+  // (Carver::Impl::TryGroupChange). What such a step reads in a vertex's
+  // star is its topology, the cells' lock, retired and traversed state
+  // (a change stamps `changed` with the carver's change clock) and their O
+  // flags: while the star is unchanged (changed <= numbered), its cells are
+  // numbered (CellInfo::star_slot) and `o_mask` holds their O flags by
+  // number, kept by SetO. The memo holds the O flags of this vertex and of
+  // the vertex whose regularity refused the step (`group_memo_blocker`,
+  // null: this vertex, or no cell could change) at group_memo_time; while
+  // neither star changed otherwise and both masks are equal, the step
+  // refuses again.
+  std::uint64_t changed = 0;
+  std::uint64_t numbered = 0;  // 0: star not numbered
+  std::uint64_t o_mask[2] = {0, 0};
+  std::uint64_t group_memo_time = 0;  // 0: no memo
+  std::uint64_t group_memo_mask[2] = {0, 0};
+  std::uint64_t group_memo_blocker_mask[2] = {0, 0};
+  const VertexInfo* group_memo_blocker = nullptr;
+  std::uint8_t group_memo = 0;  // kGroupMemo* bits
+  bool doomed = false;          // about to be removed (retirement)
+  bool near_retired = false;    // incident to a retired cell: its cells are locked
 };
+inline constexpr std::uint8_t kGroupMemoAdding = 1;     // the step added cells to O
+inline constexpr std::uint8_t kGroupMemoAttempted = 2;  // some cell could change (counted)
 
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<VertexInfo, K>;
 using Cb = CGAL::Triangulation_cell_base_with_info_3<CellInfo, K,

@@ -2,48 +2,15 @@
 #include <Eigen/Core>
 
 #include <algorithm>
-#include <atomic>
 #include <cassert>
 #include <cmath>
 
 #include "core/carving/carver_impl_internal.h"
-#include "core/common/parallel.h"
 
 namespace edgecarve {
 
 using carving_internal::RayWalker;
 using carving_internal::WalkStep;
-
-namespace {
-
-// body(i) for every i in [0, count) on up to num_threads threads that claim
-// a few indices at a time: on shared, loaded cores a helper thread often
-// starts late, and then takes only what is left instead of a fixed half the
-// caller would wait for. Each index writes only its own slot, so the result
-// does not depend on who ran it.
-template <class Body>
-void ClaimingParallelFor(std::size_t count, int num_threads, const Body& body) {
-  constexpr std::size_t kClaim = 8;
-  constexpr std::size_t kMinParallel = 128;  // below this a thread costs more than it saves
-  if (num_threads <= 1 || count < kMinParallel) {
-    for (std::size_t i = 0; i < count; ++i) body(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  ParallelFor(
-      static_cast<std::size_t>(num_threads), num_threads,
-      [&](std::size_t) {
-        for (;;) {
-          const std::size_t begin = next.fetch_add(kClaim, std::memory_order_relaxed);
-          if (begin >= count) return;
-          const std::size_t end = std::min(count, begin + kClaim);
-          for (std::size_t i = begin; i < end; ++i) body(i);
-        }
-      },
-      1);
-}
-
-}  // namespace
 
 std::uint32_t Carver::Impl::NewRay(std::uint32_t camera_slot, std::uint32_t point_slot) {
   std::uint32_t slot;
@@ -197,7 +164,9 @@ void Carver::Impl::ApplyPath(const std::vector<WalkStep>& path, int sign, std::u
     // point's cell spread across their lateral facets.
     const bool middle = spread && step.entry >= 0 && step.exit >= 0;
     if (sign > 0) {
-      ++info.traversals;
+      // Whether a cell was traversed decides whether it may change (memo of
+      // the several-at-once steps at its vertices).
+      if (++info.traversals == 1) TouchVertices(c);
       auto& list = info.rays;
       if (list.size() >= 2 * static_cast<std::size_t>(info.traversals) + 8) CompactRayList(c);
       list.push_back(ray_entry | EntryStepCode(step.entry, step.exit));
@@ -205,7 +174,7 @@ void Carver::Impl::ApplyPath(const std::vector<WalkStep>& path, int sign, std::u
       if (middle && spread_marks_dirty_) MarkSpreadDirty(c, step.entry, step.exit);
     } else {
       assert(info.traversals > 0);
-      --info.traversals;
+      if (--info.traversals == 0) TouchVertices(c);
     }
     if (!middle) continue;
     for (int j = 0; j < 4; ++j) {
@@ -251,46 +220,11 @@ bool Carver::Impl::TraceRay(std::uint32_t ray_slot) {
   return true;
 }
 
-// TraceRay for each idle ray of `rays`, in that order, with the walks on up
-// to options_.num_threads threads: a walk only reads the triangulation (the
-// camera cells are located first, on this thread, into their per-epoch
-// cache), and the counts are applied here in ray order, so the result is the
-// serial one. Batches keep the walked cells in cache for the apply.
+// TraceRay for each idle ray of `rays`, in that order: each ray's counts
+// are applied right after its walk, while its cells are still in cache.
 void Carver::Impl::TraceRays(const std::vector<std::uint32_t>& rays, std::uint64_t* traced) {
-  const std::size_t batch = WalkBatch();
-  for (std::size_t begin = 0; begin < rays.size(); begin += batch) {
-    const std::size_t end = std::min(rays.size(), begin + batch);
-    walk_jobs_.clear();
-    for (std::size_t k = begin; k < end; ++k) {
-      const RayRecord& ray = rays_[rays[k]];
-      if (ray.state != RayState::kIdle) continue;
-      CameraRecord& camera = cameras_[ray.camera];
-      const Vertex target = points_[ray.point].vertex;
-      walk_jobs_.push_back({rays[k], CameraCell(camera, target->cell()), 0});
-    }
-    if (walk_paths_.size() < walk_jobs_.size()) walk_paths_.resize(walk_jobs_.size());
-    ClaimingParallelFor(walk_jobs_.size(), options_.num_threads, [this](std::size_t j) {
-      WalkJob& job = walk_jobs_[j];
-      const RayRecord& ray = rays_[job.ray];
-      job.ok = carving_internal::WalkToVertex(dt_, job.start, cameras_[ray.camera].center,
-                                              points_[ray.point].vertex, &walk_paths_[j])
-                   ? 1
-                   : 0;
-    });
-    for (std::size_t j = 0; j < walk_jobs_.size(); ++j) {
-      const WalkJob& job = walk_jobs_[j];
-      if (job.ok == 0) {
-        ++stats_.walk_failures;
-        continue;
-      }
-      RayRecord& ray = rays_[job.ray];
-      ray.state = RayState::kTraced;
-      const std::uint64_t entry =
-          (static_cast<std::uint64_t>(job.ray) << 32) | (ray.generation & kEntryGenerationMask);
-      ApplyPath(walk_paths_[j], +1, entry);
-      stats_.cells_traversed += walk_paths_[j].size();
-      ++*traced;
-    }
+  for (const std::uint32_t slot : rays) {
+    if (rays_[slot].state == RayState::kIdle && TraceRay(slot)) ++*traced;
   }
 }
 
@@ -462,7 +396,7 @@ void Carver::Impl::AddSteps(const std::vector<WalkStep>& path, std::uint32_t ray
 
 // Walks `ray` from `start` (entered by `entry`, -1: the camera cell) until
 // the cell `stop` (excluded; null: none) or the ray's point, appending the
-// steps to *path. Only reads the triangulation (run on walker threads).
+// steps to *path. Only reads the triangulation.
 bool Carver::Impl::WalkSegment(const RayRecord& ray, Cell start, int entry, Cell stop,
                                std::vector<WalkStep>* path, bool* reached_stop) const {
   *reached_stop = false;
@@ -527,89 +461,58 @@ bool Carver::Impl::WalkOutsideRuns(const RayRecord& ray, const LocalRetrace* run
   return false;
 }
 
-// The walks of all runs of one ray go to one job; jobs are walked on up to
-// options_.num_threads threads (read-only, camera cells located first on
-// this thread) and applied here in plan order, as the serial loop would.
+// The runs of one ray (consecutive plans) are walked one after the other
+// into one path, applied at once when every run ended where planned.
 void Carver::Impl::RetraceAround(const AffectedRays& affected) {
+  static thread_local std::vector<WalkStep> added;
   static thread_local std::vector<WalkStep> path;
   const std::vector<LocalRetrace>& plans = affected.local;
-  walk_groups_.clear();
-  for (std::size_t k = 0; k < plans.size();) {
-    std::size_t n = k + 1;
-    while (n < plans.size() && plans[n].ray == plans[k].ray) ++n;
-    walk_groups_.push_back({k, n});
-    k = n;
-  }
-  const std::size_t batch = WalkBatch();
-  for (std::size_t begin = 0; begin < walk_groups_.size(); begin += batch) {
-    const std::size_t end = std::min(walk_groups_.size(), begin + batch);
-    walk_jobs_.clear();
-    for (std::size_t g = begin; g < end; ++g) {
-      const std::uint32_t slot = plans[walk_groups_[g].first].ray;
-      const RayRecord& ray = rays_[slot];
-      Cell camera_cell;
-      for (std::size_t r = walk_groups_[g].first; r < walk_groups_[g].second; ++r) {
-        if (plans[r].resume == LocalRetrace::Resume::kAtCamera) {
-          camera_cell = CameraCell(cameras_[ray.camera], points_[ray.point].vertex->cell());
-        }
+  for (std::size_t first = 0; first < plans.size();) {
+    std::size_t last = first + 1;
+    while (last < plans.size() && plans[last].ray == plans[first].ray) ++last;
+    const std::uint32_t slot = plans[first].ray;
+    RayRecord& ray = rays_[slot];
+    added.clear();
+    bool ok = true;
+    bool same_end = true;
+    for (std::size_t r = first; r < last && ok; ++r) {
+      const LocalRetrace& plan = plans[r];
+      Cell start;
+      int entry = -1;
+      switch (plan.resume) {
+        case LocalRetrace::Resume::kAtCamera:
+          start = CameraCell(cameras_[ray.camera], points_[ray.point].vertex->cell());
+          break;
+        case LocalRetrace::Resume::kInCell:
+          start = plan.resume_cell;
+          entry = plan.resume_facet;
+          break;
+        case LocalRetrace::Resume::kThroughFacet:
+          start = plan.resume_cell->neighbor(plan.resume_facet);
+          entry = start->index(plan.resume_cell);
+          break;
       }
-      walk_jobs_.push_back({slot, camera_cell, 0});
+      bool reached_stop = false;
+      ok = WalkSegment(ray, start, entry, plan.stop, &added, &reached_stop);
+      // A new cell incident to the point can end the ray inside a run.
+      if (plan.stop != Cell() && !reached_stop) same_end = false;
     }
-    if (walk_paths_.size() < walk_jobs_.size()) walk_paths_.resize(walk_jobs_.size());
-    ClaimingParallelFor(walk_jobs_.size(), options_.num_threads, [&](std::size_t j) {
-      WalkJob& job = walk_jobs_[j];
-      const RayRecord& ray = rays_[job.ray];
-      std::vector<WalkStep>& added = walk_paths_[j];
-      added.clear();
-      bool ok = true;
-      bool same_end = true;
-      const auto [first, last] = walk_groups_[begin + j];
-      for (std::size_t r = first; r < last && ok; ++r) {
-        const LocalRetrace& plan = plans[r];
-        Cell start;
-        int entry = -1;
-        switch (plan.resume) {
-          case LocalRetrace::Resume::kAtCamera:
-            start = job.start;
-            break;
-          case LocalRetrace::Resume::kInCell:
-            start = plan.resume_cell;
-            entry = plan.resume_facet;
-            break;
-          case LocalRetrace::Resume::kThroughFacet:
-            start = plan.resume_cell->neighbor(plan.resume_facet);
-            entry = start->index(plan.resume_cell);
-            break;
-        }
-        bool reached_stop = false;
-        ok = WalkSegment(ray, start, entry, plan.stop, &added, &reached_stop);
-        // A new cell incident to the point can end the ray inside a run.
-        if (plan.stop != Cell() && !reached_stop) same_end = false;
-      }
-      job.ok = ok && same_end ? 1 : 0;
-    });
-    for (std::size_t j = 0; j < walk_jobs_.size(); ++j) {
-      const std::uint32_t slot = walk_jobs_[j].ray;
-      if (walk_jobs_[j].ok != 0) {
-        AddSteps(walk_paths_[j], slot);
-        ++stats_.rays_retraced;
-        continue;
-      }
+    if (ok && same_end) {
+      AddSteps(added, slot);
+      ++stats_.rays_retraced;
+    } else if (WalkOutsideRuns(ray, &plans[first], last - first, &path)) {
       // The path now ends earlier (or, never seen, a walk failed): remove
       // what is left of the old path and trace the ray from scratch.
-      const auto [first, last] = walk_groups_[begin + j];
-      RayRecord& ray = rays_[slot];
-      if (WalkOutsideRuns(ray, &plans[first], last - first, &path)) {
-        SubtractSteps(path, slot, false, 0);
-        ray.state = RayState::kIdle;
-        ++ray.generation;
-        if (TraceRay(slot)) ++stats_.rays_retraced;
-      } else {
-        ++stats_.walk_failures;
-        ray.state = RayState::kIdle;
-        ++ray.generation;
-      }
+      SubtractSteps(path, slot, false, 0);
+      ray.state = RayState::kIdle;
+      ++ray.generation;
+      if (TraceRay(slot)) ++stats_.rays_retraced;
+    } else {
+      ++stats_.walk_failures;
+      ray.state = RayState::kIdle;
+      ++ray.generation;
     }
+    first = last;
   }
   TraceRays(affected.full, &stats_.rays_retraced);
 }

@@ -80,7 +80,6 @@ int main(int argc, char** argv) {
   double threshold = -1.0;
   int retire = 1;
   int max_rays = -1;       // -1: the library default
-  int threads = -1;        // -1: the library default (CarverOptions::num_threads)
   std::string input_path;  // replay exported back-end input instead of the synthetic drive
   int artifacts_every = 0;
   int report_every = 100;
@@ -91,8 +90,7 @@ int main(int argc, char** argv) {
   const char* usage =
       "usage: edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]\n"
       "  [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]\n"
-      "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n"
-      "  [--threads N]\n";
+      "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n";
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--help" || key == "-h") {
@@ -124,8 +122,6 @@ int main(int argc, char** argv) {
       input_path = value;
     else if (key == "--max-rays")
       max_rays = std::atoi(value);
-    else if (key == "--threads")
-      threads = std::atoi(value);
     else if (key == "--rate")
       rate_hz = std::atof(value);
     else if (key == "--views") {
@@ -140,7 +136,6 @@ int main(int argc, char** argv) {
   if (threshold > 0.0) options.free_vote_threshold = threshold;
   options.retirement_enabled = retire != 0;
   if (max_rays >= 0) options.max_rays_per_point = static_cast<std::size_t>(max_rays);
-  if (threads >= 0) options.num_threads = threads;
   edgecarve::SyntheticDriveOptions drive_options;
   drive_options.points_per_keyframe = points;
   drive_options.keyframe_rate_hz = rate_hz;
@@ -253,6 +248,8 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(t.group_successes),
               static_cast<unsigned long long>(t.cells_added_to_o),
               static_cast<unsigned long long>(t.cells_removed_from_o));
+  std::printf("several-at-once memo: %llu of the tried steps skipped (same outcome)\n",
+              static_cast<unsigned long long>(t.group_skipped));
   std::printf("rays traced %llu retraced %llu untraced %llu; emitted %llu triangles\n",
               static_cast<unsigned long long>(t.rays_traced),
               static_cast<unsigned long long>(t.rays_retraced),

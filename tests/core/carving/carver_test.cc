@@ -48,45 +48,6 @@ TEST(CarverOptions, DefaultsValidAndBadValuesNamed) {
   o.steiner_radius_m = o.max_ray_length_m;
   EXPECT_NE(o.Check().find("steiner_radius_m"), std::string::npos);
   EXPECT_THROW(Carver{o}, InputError);
-  o = CarverOptions();
-  o.num_threads = 0;
-  EXPECT_NE(o.Check().find("num_threads"), std::string::npos);
-}
-
-// The ray walks run on several threads but their counts are applied in ray
-// order: every count and the mesh are the single-thread ones. The drive
-// gives a few hundred new rays per update, enough to split the walks.
-TEST(Carver, ThreadCountDoesNotChangeTheResult) {
-  struct Run {
-    std::vector<std::uint64_t> counts;
-    TriangleMesh mesh;
-  };
-  auto run = [](int threads) {
-    CarverOptions o = SmallOptions();
-    o.num_threads = threads;
-    Carver carver(o);
-    SyntheticDrive drive(SmallDrive());
-    Run out;
-    for (int k = 0; k < 30; ++k) {
-      const CarverStats s = carver.Update(drive.Next());
-      out.counts.insert(
-          out.counts.end(),
-          {s.points_inserted, s.points_deferred, s.rays_traced, s.rays_retraced, s.rays_untraced,
-           s.cells_traversed, s.walk_failures, s.group_attempts, s.group_successes,
-           s.cells_added_to_o, s.cells_removed_from_o, s.cells, s.o_cells, s.surface_triangles});
-    }
-    EXPECT_EQ(carver.CheckInvariants(), "") << threads << " threads";
-    carver.ExtractLiveMesh(&out.mesh);
-    return out;
-  };
-  const Run one = run(1);
-  EXPECT_GT(one.mesh.triangles.size(), 200U);
-  for (int threads : {2, 3}) {
-    const Run many = run(threads);
-    EXPECT_EQ(many.counts, one.counts) << threads << " threads";
-    EXPECT_EQ(many.mesh.vertices, one.mesh.vertices) << threads << " threads";
-    EXPECT_EQ(many.mesh.triangles, one.mesh.triangles) << threads << " threads";
-  }
 }
 
 TEST(Carver, SyntheticStreetGivesOrientedManifoldAndExactVotes) {
