@@ -30,9 +30,11 @@ struct CarverOptions {
   // Rays used per point: 0 = one per view; else this many views spread over
   // the point's track, both ends included (consecutive frames of a track are
   // centimetres to a metre apart and carve nearly the same cells). On the
-  // KITTI sample 3 gives a better F-score than all views (0.687 vs 0.671) at
-  // 10% less back-end time (docs/CARVING.md).
-  std::size_t max_rays_per_point = 3;
+  // KITTI sample end to end 2 beats 3 on every measure with either
+  // front-end bound (installed 1.0 m: gt -> mesh 0.272 vs 0.278 m, mesh -> gt
+  // 0.508 vs 0.538 m, F 0.748 vs 0.740) at about 23 % less back-end time
+  // (docs/CARVING.md, session 5).
+  std::size_t max_rays_per_point = 2;
 
   // Shrinking before insertion: region E = conflict zone D plus this many
   // vertex rings; each retry of a deferred point adds one ring, up to

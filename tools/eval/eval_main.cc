@@ -43,7 +43,7 @@ surface of a generated drive).
   --threshold M        F-score distance threshold, metres (default 0.5)
   --density N          mesh samples per square metre (default 100)
   --min-in-view F      refuse a mesh when less than this share of its samples
-                       near the cameras is in view (default 0.01; 0 = never)
+                       near the cameras is in view (default 0.1; 0 = never)
   --seed N             sampling seed (default 1)
   --threads N          worker threads (default 2)
   --artifact-margin M  free-space margin of the critical-artifact count, metres (default 1)

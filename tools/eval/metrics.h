@@ -33,8 +33,10 @@ struct EvalOptions {
   // Smallest accepted share of the mesh samples near the cameras that lie
   // inside some camera image within range (CheckInView). A mesh built from
   // the evaluated frames has most of its nearby surface in view; one in
-  // camera coordinates whose box happens to overlap has almost none.
-  double min_in_view_fraction = 0.01;
+  // camera coordinates whose box happens to overlap has almost none (the
+  // pipeline's meshes: 96.5-99.7 %; a pipeline mesh moved into camera
+  // coordinates: 0.1-1.0 %, docs/EVALUATION.md).
+  double min_in_view_fraction = 0.10;
 
   std::string Check() const;
 };

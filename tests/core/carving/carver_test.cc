@@ -71,7 +71,7 @@ TEST(Carver, SyntheticStreetGivesOrientedManifoldAndExactVotes) {
   EXPECT_EQ(t.points_received, received);
   EXPECT_GT(t.points_inserted, received / 2);
   EXPECT_GT(t.o_cells, 100U);
-  EXPECT_GT(t.rays_traced, t.points_inserted * 2);
+  EXPECT_GT(t.rays_traced, t.points_inserted * 3 / 2);  // most points keep both of their 2 rays
   // Every point is accounted for.
   EXPECT_EQ(t.points_received, t.points_inserted + t.rejected_cap + t.rejected_locked +
                                    t.rejected_no_rays + t.rejected_duplicate + t.rejected_outside +

@@ -133,7 +133,7 @@ TEST_F(BenchmarkTool, EvaluationRefusesMeshesThatCannotBeCompared) {
 
   // The same surface in camera coordinates of frame 8 (x right, y down, z
   // forward), labelled ENU. Its box overlaps the drive's (the drive starts
-  // at the origin), so only the in-view share catches it: 0.1 % here.
+  // at the origin), so only the in-view share catches it: about 1 % here.
   const KittiRawDrive drive = KittiRawDrive::Open(drive_);
   TriangleMesh in_camera = mesh;
   const Rigid3d camera_from_world = drive.WorldFromCamera(8).inverse();

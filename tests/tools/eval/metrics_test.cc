@@ -129,11 +129,11 @@ TEST(Metrics, AMeshAlmostEntirelyOutOfViewIsRejected) {
   EvalOptions options;
   SurfaceSamples samples;
   samples.drawn = 1000;
-  samples.points.resize(10);  // 1 % in view: accepted at the default 1 %
+  samples.points.resize(100);  // 10 % in view: accepted at the default 10 %
   EXPECT_EQ(CheckInView(samples, options), "");
-  samples.points.resize(9);
+  samples.points.resize(99);
   const std::string why = CheckInView(samples, options);
-  EXPECT_NE(why.find("only 9 of the 1000 mesh samples near the cameras (0.90 %)"),
+  EXPECT_NE(why.find("only 99 of the 1000 mesh samples near the cameras (9.90 %)"),
             std::string::npos)
       << why;
   EXPECT_NE(why.find("another frame"), std::string::npos) << why;
