@@ -33,6 +33,6 @@ frontend:
     # The front-end's default, 0.16 m, keeps its point cloud within 0.5 m of
     # the surface. The mesh gains from the farther, less certain points: the
     # rays still carve the right free space and the surface reaches farther
-    # (KITTI sample: mean Velodyne-to-mesh distance 0.28 m instead of 0.57 m,
-    # mesh-to-Velodyne 0.54 m instead of 0.50 m; docs/CARVING.md).
+    # (KITTI sample: mean Velodyne-to-mesh distance 0.27 m instead of 0.57 m,
+    # mesh-to-Velodyne 0.51 m instead of 0.44 m; docs/CARVING.md).
     max_position_sigma_m: 1.0
