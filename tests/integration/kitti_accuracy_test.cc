@@ -8,7 +8,6 @@
 
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 #include <string>
 
 #include "tests/common/test_support.h"
@@ -17,16 +16,6 @@ namespace edgecarve::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-nlohmann::json LastJsonLine(const std::string& output) {
-  std::istringstream lines(output);
-  std::string line;
-  std::string last;
-  while (std::getline(lines, line)) {
-    if (!line.empty() && line.front() == '{') last = line;
-  }
-  return last.empty() ? nlohmann::json() : nlohmann::json::parse(last);
-}
 
 TEST(KittiEndToEnd, InstalledConfigurationMeetsTheAccuracyGoal) {
   EDGECARVE_REQUIRE_KITTI_SAMPLE(drive);
@@ -49,7 +38,8 @@ TEST(KittiEndToEnd, InstalledConfigurationMeetsTheAccuracyGoal) {
                        &eval_output),
             0)
       << eval_output;
-  const nlohmann::json result = LastJsonLine(eval_output);
+  // With --json edgecarve-eval prints only the report (as in tests/tools/eval).
+  const nlohmann::json result = nlohmann::json::parse(eval_output);
   ASSERT_TRUE(result.contains("gt_to_mesh")) << eval_output;
 
   const double gt_to_mesh = result["gt_to_mesh"]["mean_m"].get<double>();
