@@ -340,6 +340,7 @@ void VisitOptions(V& v, CarverOptions& o) {
   v.Field("inverse_cone_enabled", o.inverse_cone_enabled);
   v.Field("free_vote_threshold", o.free_vote_threshold);
   v.Field("require_traversal", o.require_traversal);
+  v.Field("cone_stop_m", o.cone_stop_m);
   v.Field("steiner_step_m", o.steiner_step_m);
   v.Field("steiner_radius_m", o.steiner_radius_m);
   v.Field("max_ray_length_m", o.max_ray_length_m);

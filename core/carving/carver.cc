@@ -89,6 +89,7 @@ Carver::Impl::Impl(const CarverOptions& options, RetiredSurfaceSink* sink)
   w2_ = options_.inverse_cone_enabled ? VoteUnits(options_.w2) : 0;
   w3_ = options_.inverse_cone_enabled ? VoteUnits(options_.w3) : 0;
   threshold_ = VoteUnits(options_.free_vote_threshold);
+  cone_stop_squared_m2_ = options_.cone_stop_m * options_.cone_stop_m;
   spread_marks_dirty_ = (w2_ != 0 || w3_ != 0) && (!options_.require_traversal || threshold_ > w1_);
   group_memo_adding_ = options_.require_traversal && w1_ >= threshold_;
 }

@@ -51,10 +51,10 @@ std::string Carver::Impl::CheckInvariants() const {
       if (std::find(list.begin(), list.end(), coded) == list.end()) {
         problems << "ray " << r << " missing from cell " << c->info().id << " ray list; ";
       }
-      if (k == 0 || k + 1 == path.size()) continue;
+      if (!Spreads(path[k], pt.vertex->point())) continue;
       for (int j = 0; j < 4; ++j) {
         if (j == path[k].entry || j == path[k].exit) continue;
-        if (w2_ != 0 || w3_ != 0) ++e.lateral[j];
+        ++e.lateral[j];
         const Cell n = c->neighbor(j);
         if (dt_.is_infinite(n)) continue;
         expected[n->info().id].vote += w2_;

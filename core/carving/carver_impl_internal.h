@@ -148,8 +148,14 @@ class Carver::Impl {
   bool TraceRay(std::uint32_t ray_slot);
   void TraceRays(const std::vector<std::uint32_t>& rays, std::uint64_t* traced);
   void UntraceRay(std::uint32_t ray_slot);
+  // Adds (sign +1) or subtracts (-1) the ray's counts along `path`.
   void ApplyPath(const std::vector<carving_internal::WalkStep>& path, int sign,
-                 std::uint64_t ray_entry);
+                 std::uint32_t ray_slot, std::uint64_t ray_entry);
+  // Whether the ray's step in `cell` spreads across its lateral facets: a
+  // middle step (neither the camera's nor the point's cell) of a cell whose
+  // vertices all keep cone_stop_m from the ray's point. Depends only on the
+  // cell's vertices and the point, so tracing and untracing agree.
+  bool Spreads(const carving_internal::WalkStep& step, const Point& ray_point) const;
   // The cell's vote: w1 per traversal plus the Inverse Cone spreading of the
   // rays crossing its neighbours, from the counts of its 2-ring. The
   // straightforward 2-ring sum: the reference the self check compares the
@@ -246,6 +252,7 @@ class Carver::Impl {
   RetiredSurfaceSink* sink_;
   Dt dt_;
   std::int64_t w1_, w2_, w3_, threshold_;
+  double cone_stop_squared_m2_ = 0.0;
   bool spread_marks_dirty_ = false;  // a cell's vote can free it without a traversal
 
   std::uint64_t next_cell_id_ = 1;

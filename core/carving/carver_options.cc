@@ -13,6 +13,9 @@ std::string CarverOptions::Check() const {
   if (!finite_nonneg(free_vote_threshold) || free_vote_threshold <= 0.0) {
     return "free_vote_threshold must be > 0";
   }
+  if (!finite_nonneg(cone_stop_m) || cone_stop_m > max_ray_length_m) {
+    return "cone_stop_m must be in [0, max_ray_length_m]";
+  }
   if (!std::isfinite(steiner_step_m) || steiner_step_m <= 0.0) return "steiner_step_m must be > 0";
   if (!std::isfinite(max_ray_length_m) || max_ray_length_m <= 0.0) {
     return "max_ray_length_m must be > 0";

@@ -155,14 +155,24 @@ std::int64_t Carver::Impl::CachedVote(Cell x) const {
   return info.vote_cache;
 }
 
-void Carver::Impl::ApplyPath(const std::vector<WalkStep>& path, int sign, std::uint64_t ray_entry) {
-  const bool spread = w2_ != 0 || w3_ != 0;
+bool Carver::Impl::Spreads(const WalkStep& step, const Point& ray_point) const {
+  if ((w2_ == 0 && w3_ == 0) || step.entry < 0 || step.exit < 0) return false;
+  if (cone_stop_squared_m2_ == 0.0) return true;
+  for (int i = 0; i < 4; ++i) {
+    if (CGAL::squared_distance(step.cell->vertex(i)->point(), ray_point) < cone_stop_squared_m2_) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void Carver::Impl::ApplyPath(const std::vector<WalkStep>& path, int sign, std::uint32_t ray_slot,
+                             std::uint64_t ray_entry) {
+  const Point& ray_point = points_[rays_[ray_slot].point].vertex->point();
   for (const WalkStep& step : path) {
     const Cell c = step.cell;
     carving_internal::CellInfo& info = c->info();
-    // Inverse cone: the cells strictly between the camera cell and the
-    // point's cell spread across their lateral facets.
-    const bool middle = spread && step.entry >= 0 && step.exit >= 0;
+    const bool spreads = Spreads(step, ray_point);
     if (sign > 0) {
       // Whether a cell was traversed decides whether it may change (memo of
       // the several-at-once steps at its vertices).
@@ -171,12 +181,12 @@ void Carver::Impl::ApplyPath(const std::vector<WalkStep>& path, int sign, std::u
       if (list.size() >= 2 * static_cast<std::size_t>(info.traversals) + 8) CompactRayList(c);
       list.push_back(ray_entry | EntryStepCode(step.entry, step.exit));
       MarkDirty(c);
-      if (middle && spread_marks_dirty_) MarkSpreadDirty(c, step.entry, step.exit);
+      if (spreads && spread_marks_dirty_) MarkSpreadDirty(c, step.entry, step.exit);
     } else {
       assert(info.traversals > 0);
       if (--info.traversals == 0) TouchVertices(c);
     }
-    if (!middle) continue;
+    if (!spreads) continue;
     for (int j = 0; j < 4; ++j) {
       if (j == step.entry || j == step.exit) continue;
       assert(sign > 0 || info.lateral[j] > 0);
@@ -215,7 +225,7 @@ bool Carver::Impl::TraceRay(std::uint32_t ray_slot) {
   ray.state = RayState::kTraced;
   const std::uint64_t entry =
       (static_cast<std::uint64_t>(ray_slot) << 32) | (ray.generation & kEntryGenerationMask);
-  ApplyPath(path, +1, entry);
+  ApplyPath(path, +1, ray_slot, entry);
   stats_.cells_traversed += path.size();
   return true;
 }
@@ -238,7 +248,7 @@ void Carver::Impl::UntraceRay(std::uint32_t ray_slot) {
   const bool ok = carving_internal::WalkToVertex(dt_, start, camera.center, point.vertex, &path);
   assert(ok);
   (void)ok;
-  ApplyPath(path, -1, 0);
+  ApplyPath(path, -1, ray_slot, 0);
   stats_.cells_traversed += path.size();
   ++stats_.rays_untraced;
   ray.state = RayState::kIdle;
@@ -383,14 +393,14 @@ void Carver::Impl::SubtractSteps(const std::vector<WalkStep>& path, std::uint32_
       }
     }
   }
-  ApplyPath(path, -1, 0);
+  ApplyPath(path, -1, ray_slot, 0);
   stats_.cells_traversed += path.size();
 }
 
 void Carver::Impl::AddSteps(const std::vector<WalkStep>& path, std::uint32_t ray_slot) {
   const std::uint64_t entry = (static_cast<std::uint64_t>(ray_slot) << 32) |
                               (rays_[ray_slot].generation & kEntryGenerationMask);
-  ApplyPath(path, +1, entry);
+  ApplyPath(path, +1, ray_slot, entry);
   stats_.cells_traversed += path.size();
 }
 

@@ -3,6 +3,7 @@
 //
 //   edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]
 //       [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]
+//       [--require-traversal 0|1] [--cone-stop METRES]
 //       [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]
 // --input replays a map-input export (core/carving/map_export.h), e.g. the
 // KITTI sample's from edgecarve-frontend-bench --export-map, instead of the
@@ -78,6 +79,8 @@ int main(int argc, char** argv) {
   int points = 1200;
   int ich = 1;
   double threshold = -1.0;
+  int require_traversal = 1;
+  double cone_stop_m = 0.0;
   int retire = 1;
   int max_rays = -1;       // -1: the library default
   std::string input_path;  // replay exported back-end input instead of the synthetic drive
@@ -90,7 +93,8 @@ int main(int argc, char** argv) {
   const char* usage =
       "usage: edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]\n"
       "  [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]\n"
-      "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n";
+      "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n"
+      "  [--require-traversal 0|1] [--cone-stop METRES]\n";
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--help" || key == "-h") {
@@ -110,6 +114,10 @@ int main(int argc, char** argv) {
       ich = std::atoi(value);
     else if (key == "--threshold")
       threshold = std::atof(value);
+    else if (key == "--require-traversal")
+      require_traversal = std::atoi(value);
+    else if (key == "--cone-stop")
+      cone_stop_m = std::atof(value);
     else if (key == "--retire")
       retire = std::atoi(value);
     else if (key == "--artifacts-every")
@@ -134,6 +142,8 @@ int main(int argc, char** argv) {
   edgecarve::CarverOptions options;
   options.inverse_cone_enabled = ich != 0;
   if (threshold > 0.0) options.free_vote_threshold = threshold;
+  options.require_traversal = require_traversal != 0;
+  options.cone_stop_m = cone_stop_m;
   options.retirement_enabled = retire != 0;
   if (max_rays >= 0) options.max_rays_per_point = static_cast<std::size_t>(max_rays);
   edgecarve::SyntheticDriveOptions drive_options;

@@ -47,6 +47,9 @@ TEST(CarverOptions, DefaultsValidAndBadValuesNamed) {
   o = CarverOptions();
   o.steiner_radius_m = o.max_ray_length_m;
   EXPECT_NE(o.Check().find("steiner_radius_m"), std::string::npos);
+  o = CarverOptions();
+  o.cone_stop_m = -1.0;
+  EXPECT_NE(o.Check().find("cone_stop_m"), std::string::npos);
   EXPECT_THROW(Carver{o}, InputError);
 }
 
@@ -105,6 +108,32 @@ TEST(Carver, IchOffGivesTraversalOnlyVotes) {
   TriangleMesh mesh;
   carver.ExtractLiveMesh(&mesh);
   EXPECT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold());
+}
+
+// Without the traversal rule the spreading alone frees cells; stopping the
+// cone short of each ray's point frees fewer of them, and the votes stay
+// exact (the self check recomputes them with the same stop).
+TEST(Carver, ConeStopFreesFewerCellsAndKeepsVotesExact) {
+  std::uint64_t o_cells[2] = {0, 0};
+  for (int variant = 0; variant < 2; ++variant) {
+    CarverOptions o = SmallOptions();
+    o.require_traversal = false;
+    o.cone_stop_m = variant == 0 ? 0.0 : 3.0;
+    Carver carver(o);
+    SyntheticDrive drive(SmallDrive());
+    for (int k = 0; k < 15; ++k) {
+      carver.Update(drive.Next());
+      if (k % 5 == 4) {
+        ASSERT_EQ(carver.CheckInvariants(), "") << "variant " << variant;
+      }
+    }
+    TriangleMesh mesh;
+    carver.ExtractLiveMesh(&mesh);
+    EXPECT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold()) << "variant " << variant;
+    o_cells[variant] = carver.totals().o_cells;
+  }
+  EXPECT_GT(o_cells[1], 100U);
+  EXPECT_LT(o_cells[1], o_cells[0]);
 }
 
 TEST(Carver, PointsInCarvedSpaceAreShrunkOrDeferredNeverLost) {
