@@ -144,7 +144,8 @@ class Carver::Impl {
 
   // carver_votes.cc: walks and votes.
   Cell CameraCell(CameraRecord& camera, Cell hint);
-  bool WalkRay(const RayRecord& ray, std::vector<carving_internal::WalkStep>* path) const;
+  // The ray's full walk from its camera's (cached) cell to its point.
+  bool WalkFromCamera(const RayRecord& ray, std::vector<carving_internal::WalkStep>* path);
   bool TraceRay(std::uint32_t ray_slot);
   void TraceRays(const std::vector<std::uint32_t>& rays, std::uint64_t* traced);
   void UntraceRay(std::uint32_t ray_slot);

@@ -51,13 +51,10 @@ Cell Carver::Impl::CameraCell(CameraRecord& camera, Cell hint) {
   return camera.cached_cell;
 }
 
-bool Carver::Impl::WalkRay(const RayRecord& ray, std::vector<WalkStep>* path) const {
-  const CameraRecord& camera = cameras_[ray.camera];
+bool Carver::Impl::WalkFromCamera(const RayRecord& ray, std::vector<WalkStep>* path) {
+  CameraRecord& camera = cameras_[ray.camera];
   const PointRecord& point = points_[ray.point];
-  Cell start = camera.cached_cell;
-  if (camera.cache_epoch != epoch_) {
-    start = carving_internal::LocatePerturbed(dt_, camera.center, point.vertex->cell());
-  }
+  const Cell start = CameraCell(camera, point.vertex->cell());
   return carving_internal::WalkToVertex(dt_, start, camera.center, point.vertex, path);
 }
 
@@ -214,11 +211,8 @@ void Carver::Impl::MarkSpreadDirty(Cell c, int entry, int exit) {
 bool Carver::Impl::TraceRay(std::uint32_t ray_slot) {
   RayRecord& ray = rays_[ray_slot];
   assert(ray.state == RayState::kIdle);
-  CameraRecord& camera = cameras_[ray.camera];
-  const PointRecord& point = points_[ray.point];
   static thread_local std::vector<WalkStep> path;
-  const Cell start = CameraCell(camera, point.vertex->cell());
-  if (!carving_internal::WalkToVertex(dt_, start, camera.center, point.vertex, &path)) {
+  if (!WalkFromCamera(ray, &path)) {
     ++stats_.walk_failures;
     return false;
   }
@@ -230,8 +224,7 @@ bool Carver::Impl::TraceRay(std::uint32_t ray_slot) {
   return true;
 }
 
-// TraceRay for each idle ray of `rays`, in that order: each ray's counts
-// are applied right after its walk, while its cells are still in cache.
+// TraceRay for each idle ray of `rays`, in that order.
 void Carver::Impl::TraceRays(const std::vector<std::uint32_t>& rays, std::uint64_t* traced) {
   for (const std::uint32_t slot : rays) {
     if (rays_[slot].state == RayState::kIdle && TraceRay(slot)) ++*traced;
@@ -241,11 +234,8 @@ void Carver::Impl::TraceRays(const std::vector<std::uint32_t>& rays, std::uint64
 void Carver::Impl::UntraceRay(std::uint32_t ray_slot) {
   RayRecord& ray = rays_[ray_slot];
   assert(ray.state == RayState::kTraced);
-  CameraRecord& camera = cameras_[ray.camera];
-  const PointRecord& point = points_[ray.point];
   static thread_local std::vector<WalkStep> path;
-  const Cell start = CameraCell(camera, point.vertex->cell());
-  const bool ok = carving_internal::WalkToVertex(dt_, start, camera.center, point.vertex, &path);
+  const bool ok = WalkFromCamera(ray, &path);
   assert(ok);
   (void)ok;
   ApplyPath(path, -1, ray_slot, 0);
