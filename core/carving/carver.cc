@@ -397,7 +397,9 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
   // Phase B: shrink O over E = D plus vertex rings, defer what stays in O.
   t = NowNs();
   if (any_shrink) {
-    // One shrink over the union of the regions E of all points in O.
+    // One shrink over the union of the regions E of all points in O. The
+    // topology does not change until the insertions: one star-cache pass.
+    const StarPassScope star_pass(*this);
     const std::uint32_t region_stamp = NewStamp();
     std::vector<Cell> region;
     std::vector<Cell> targets;

@@ -9,11 +9,6 @@ namespace {
 
 using carving_internal::VertexKind;
 
-std::uint64_t VertexKey(const Vertex& v) {
-  // Steiner keys carry bit 63, point ids are < 2^63 (checked on input).
-  return v->info().key;
-}
-
 std::uint32_t Find(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   while (parent[x] != x) {
     parent[x] = parent[parent[x]];
@@ -26,19 +21,30 @@ std::uint32_t Find(std::vector<std::uint32_t>& parent, std::uint32_t x) {
 // with triangles removed (Steiner ones) stays a bordered 2-manifold.
 void SplitFans(TriangleMesh* mesh) {
   const std::size_t nv = mesh->vertices.size();
-  std::vector<std::vector<std::uint32_t>> incident(nv);
-  for (std::uint32_t t = 0; t < mesh->triangles.size(); ++t) {
-    for (std::uint32_t v : mesh->triangles[t]) incident[v].push_back(t);
+  const std::size_t nt = mesh->triangles.size();
+  // The triangles of each vertex in ascending order, as one array
+  // (incident[start[v], start[v + 1])): one allocation instead of one per vertex.
+  std::vector<std::uint32_t> start(nv + 1, 0);
+  for (const auto& tri : mesh->triangles) {
+    for (std::uint32_t v : tri) ++start[v + 1];
+  }
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<std::uint32_t> incident(start[nv]);
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    for (std::uint32_t v : mesh->triangles[t]) incident[fill[v]++] = t;
   }
   std::vector<std::uint32_t> parent;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> other;  // (other vertex, local triangle)
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> root_to_vertex;
   for (std::uint32_t v = 0; v < nv; ++v) {
-    const auto& tris = incident[v];
-    if (tris.size() < 2) continue;
-    parent.resize(tris.size());
+    const std::uint32_t* tris = incident.data() + start[v];
+    const std::uint32_t count = start[v + 1] - start[v];
+    if (count < 2) continue;
+    parent.resize(count);
     std::iota(parent.begin(), parent.end(), 0U);
     other.clear();
-    for (std::uint32_t k = 0; k < tris.size(); ++k) {
+    for (std::uint32_t k = 0; k < count; ++k) {
       for (std::uint32_t w : mesh->triangles[tris[k]]) {
         if (w != v) other.emplace_back(w, k);
       }
@@ -49,8 +55,8 @@ void SplitFans(TriangleMesh* mesh) {
         parent[Find(parent, other[k].second)] = Find(parent, other[k - 1].second);
       }
     }
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> root_to_vertex;
-    for (std::uint32_t k = 0; k < tris.size(); ++k) {
+    root_to_vertex.clear();
+    for (std::uint32_t k = 0; k < count; ++k) {
       const std::uint32_t root = Find(parent, k);
       std::uint32_t target = v;
       auto it = std::find_if(root_to_vertex.begin(), root_to_vertex.end(),
@@ -71,6 +77,30 @@ void SplitFans(TriangleMesh* mesh) {
   }
 }
 
+// Sorts by key: LSD radix sort, 11-bit digits, as many passes as the
+// largest key needs (std::sort took a quarter of the extraction). The keys
+// are unique, so the order is the one std::sort gives.
+void SortByKey(std::vector<std::pair<std::uint64_t, Cell>>* items) {
+  constexpr int kDigitBits = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
+  std::uint64_t max_key = 0;
+  for (const auto& item : *items) max_key = std::max(max_key, item.first);
+  std::vector<std::pair<std::uint64_t, Cell>> sorted(items->size());
+  std::vector<std::size_t> count(kBuckets);
+  for (int shift = 0; shift < 64 && (max_key >> shift) != 0; shift += kDigitBits) {
+    std::fill(count.begin(), count.end(), 0);
+    for (const auto& item : *items) ++count[(item.first >> shift) & (kBuckets - 1)];
+    std::size_t offset = 0;
+    for (std::size_t& c : count) {
+      const std::size_t n = c;
+      c = offset;
+      offset += n;
+    }
+    for (const auto& item : *items) sorted[count[(item.first >> shift) & (kBuckets - 1)]++] = item;
+    items->swap(sorted);
+  }
+}
+
 }  // namespace
 
 void Carver::Impl::FacetTriangle(Cell c, int i, std::array<Vertex, 3>* tri) const {
@@ -82,8 +112,14 @@ void Carver::Impl::FacetTriangle(Cell c, int i, std::array<Vertex, 3>* tri) cons
 void Carver::Impl::BuildMesh(const std::vector<std::array<Vertex, 3>>& triangles,
                              TriangleMesh* mesh) const {
   mesh->clear();
-  std::unordered_map<std::uint64_t, std::uint32_t> index;
-  index.reserve(triangles.size());
+  // Vertices are numbered in order of first use through a scratch index in
+  // each vertex (reset first) instead of a hash map on the vertex key: the
+  // keys of distinct vertices differ (point ids, Steiner grid keys), so the
+  // numbering is the same.
+  for (const auto& tri : triangles) {
+    for (const Vertex& v : tri) v->info().mesh_index = carving_internal::kNoSlot;
+  }
+  mesh->triangles.reserve(triangles.size());
   for (const auto& tri : triangles) {
     if (options_.exclude_steiner_triangles &&
         std::any_of(tri.begin(), tri.end(),
@@ -92,13 +128,13 @@ void Carver::Impl::BuildMesh(const std::vector<std::array<Vertex, 3>>& triangles
     }
     std::array<std::uint32_t, 3> out;
     for (int k = 0; k < 3; ++k) {
-      const auto [it, fresh] =
-          index.emplace(VertexKey(tri[k]), static_cast<std::uint32_t>(mesh->vertices.size()));
-      if (fresh) {
+      std::uint32_t& index = tri[k]->info().mesh_index;
+      if (index == carving_internal::kNoSlot) {
+        index = static_cast<std::uint32_t>(mesh->vertices.size());
         const Point& p = tri[k]->point();
         mesh->vertices.emplace_back(p.x(), p.y(), p.z());
       }
-      out[k] = it->second;
+      out[k] = index;
     }
     mesh->triangles.push_back(out);
   }
@@ -119,8 +155,7 @@ void Carver::Impl::ExtractLiveMesh(TriangleMesh* mesh) const {
       }
     }
   }
-  std::sort(facets.begin(), facets.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
+  SortByKey(&facets);
   std::vector<std::array<Vertex, 3>> triangles(facets.size());
   for (std::size_t k = 0; k < facets.size(); ++k) {
     FacetTriangle(facets[k].second, static_cast<int>(facets[k].first & 3), &triangles[k]);

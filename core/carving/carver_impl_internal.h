@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "core/carving/carver.h"
@@ -234,6 +235,26 @@ class Carver::Impl {
   }
   void VertexRingRegion(const std::vector<Cell>& seed, int rings, std::uint32_t stamp,
                         std::vector<Cell>* region);
+  // Star cache: between BeginStarPass and EndStarPass the topology must not
+  // change (grow, and shrink with its regions); StarOf then enumerates each
+  // vertex's star once and returns the stored copy afterwards, in CGAL's
+  // enumeration order. Outside a pass StarOf enumerates every time. The
+  // returned range is valid until the next StarOf call.
+  void BeginStarPass() const;
+  void EndStarPass() const { star_pass_active_ = false; }
+  std::pair<const Cell*, std::size_t> StarOf(Vertex v) const;
+  // Begins a star-cache pass and ends it when leaving the scope (also when
+  // an exception leaves a stage midway).
+  class StarPassScope {
+   public:
+    explicit StarPassScope(const Impl& impl) : impl_(impl) { impl_.BeginStarPass(); }
+    ~StarPassScope() { impl_.EndStarPass(); }
+    StarPassScope(const StarPassScope&) = delete;
+    StarPassScope& operator=(const StarPassScope&) = delete;
+
+   private:
+    const Impl& impl_;
+  };
 
   // carver_retire.cc
   void Retire(bool everything);
@@ -298,6 +319,11 @@ class Carver::Impl {
   std::unordered_map<std::uint64_t, std::vector<Vertex>> buckets_;
   Eigen::Vector3d newest_camera_ = Eigen::Vector3d::Zero();
   bool have_camera_ = false;
+
+  mutable std::vector<Cell> star_store_;    // StarOf: stars of the current pass
+  mutable std::vector<Cell> star_scratch_;  // StarOf outside a pass
+  mutable std::uint32_t star_pass_ = 0;
+  mutable bool star_pass_active_ = false;
 
   std::vector<Cell> dirty_;   // cells whose vote may have risen in this update
   std::vector<Cell> shrunk_;  // cells removed from O in this update

@@ -1,6 +1,7 @@
 // The outside set O: single-cell test, vertex regularity, growing and
 // shrinking (Litvinov & Lhuillier's manifold-preserving operations).
 #include <algorithm>
+#include <iterator>
 #include <queue>
 
 #include "core/carving/carver_impl_internal.h"
@@ -52,8 +53,45 @@ bool Carver::Impl::SingleCellTest(Cell c, bool adding) const {
   return carving_internal::SingleCellTest(dt_, c, adding, count_epoch_);
 }
 
+// IsRegularVertex with the star taken from the pass's star cache.
 bool Carver::Impl::IsRegular(Vertex v) const {
-  return carving_internal::IsRegularVertex(dt_, v, count_epoch_);
+  carving_internal::VertexInfo& info = v->info();
+  const std::uint32_t in_o = info.o_cells;
+  if (in_o == 0) return true;
+  if (info.cell_count_epoch == count_epoch_ && in_o == info.cell_count) return true;
+  const auto [star, size] = StarOf(v);
+  info.cell_count = static_cast<std::uint32_t>(size);
+  info.cell_count_epoch = count_epoch_;
+  if (in_o == info.cell_count) return true;
+  return carving_internal::IsRegularStar(v, star, size);
+}
+
+// A several-at-once step enumerates the star of its vertex and of every
+// vertex of the cells it would change, and steps at neighbouring vertices
+// check the same vertices again (about half the enumerations of a KITTI
+// run repeat one made earlier in the same pass). Nothing in a grow or shrink
+// pass changes the topology, so a star enumerated once stays exact for the
+// pass.
+void Carver::Impl::BeginStarPass() const {
+  ++star_pass_;
+  star_store_.clear();
+  star_pass_active_ = true;
+}
+
+std::pair<const Cell*, std::size_t> Carver::Impl::StarOf(Vertex v) const {
+  if (!star_pass_active_) {
+    carving_internal::IncidentCells(dt_, v, &star_scratch_);
+    return {star_scratch_.data(), star_scratch_.size()};
+  }
+  carving_internal::VertexInfo& info = v->info();
+  if (info.star_pass != star_pass_) {
+    const std::size_t begin = star_store_.size();
+    dt_.incident_cells(v, std::back_inserter(star_store_));
+    info.star_pass = star_pass_;
+    info.star_begin = static_cast<std::uint32_t>(begin);
+    info.star_size = static_cast<std::uint32_t>(star_store_.size() - begin);
+  }
+  return {star_store_.data() + info.star_begin, info.star_size};
 }
 
 // Every vertex whose star an insertion or removal changes is a vertex of a
@@ -168,7 +206,10 @@ bool Carver::Impl::NumberStar(Vertex v, const std::vector<Cell>& star) {
 bool Carver::Impl::EvaluateGroupChange(Vertex v, bool adding, std::vector<Cell>* star,
                                        std::vector<Cell>* group, Vertex* blocker) const {
   std::vector<Cell>& cells = *star;
-  carving_internal::IncidentCells(dt_, v, &cells);
+  {
+    const auto [begin, size] = StarOf(v);
+    cells.assign(begin, begin + size);
+  }
   v->info().cell_count = static_cast<std::uint32_t>(cells.size());  // for IsRegular later
   v->info().cell_count_epoch = count_epoch_;
   *blocker = Vertex();
@@ -235,7 +276,12 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
     info.group_memo_time = 0;
     if (!GroupMemoUsable(adding) || !NumberStar(v, star)) return false;
     if (blocker != Vertex()) {
-      carving_internal::IncidentCells(dt_, blocker, &star);
+      // NumberStar does not read the star of a vertex already numbered.
+      const carving_internal::VertexInfo& b = blocker->info();
+      if (b.numbered == 0 || b.changed > b.numbered) {
+        const auto [begin, size] = StarOf(blocker);
+        star.assign(begin, begin + size);
+      }
       if (!NumberStar(blocker, star)) return false;
       info.group_memo_blocker_mask[0] = blocker->info().o_mask[0];
       info.group_memo_blocker_mask[1] = blocker->info().o_mask[1];
@@ -257,6 +303,7 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
 
 void Carver::Impl::Grow() {
   ++vote_epoch_;
+  const StarPassScope star_pass(*this);
   // A cell waits in the queue at most once: copies would pop back to back
   // (same key) and repeat the same test on the same state.
   const std::uint32_t pass = NewStamp();
@@ -337,7 +384,6 @@ void Carver::Impl::VertexRingRegion(const std::vector<Cell>& seed, int rings, st
     c->info().stamp = stamp;
     region->push_back(c);
   }
-  std::vector<Cell> cells;
   std::vector<Cell> next;
   const std::uint32_t expanded = NewStamp();
   for (int r = 0; r < rings && !frontier.empty(); ++r) {
@@ -347,8 +393,9 @@ void Carver::Impl::VertexRingRegion(const std::vector<Cell>& seed, int rings, st
         const Vertex v = f->vertex(i);
         if (dt_.is_infinite(v) || v->info().visit == expanded) continue;
         v->info().visit = expanded;
-        carving_internal::IncidentCells(dt_, v, &cells);
-        for (const Cell& c : cells) {
+        const auto [star, size] = StarOf(v);
+        for (std::size_t k = 0; k < size; ++k) {
+          const Cell& c = star[k];
           if (c->info().stamp == stamp) continue;
           c->info().stamp = stamp;
           region->push_back(c);

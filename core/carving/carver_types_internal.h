@@ -105,6 +105,15 @@ struct VertexInfo {
   std::uint8_t group_memo = 0;  // kGroupMemo* bits
   bool doomed = false;          // about to be removed (retirement)
   bool near_retired = false;    // incident to a retired cell: its cells are locked
+  // Scratch of mesh building (Carver::Impl::BuildMesh): the vertex's index
+  // in the mesh being built; only meaningful inside one BuildMesh call.
+  std::uint32_t mesh_index = kNoSlot;
+  // Star cache of one grow or shrink pass (Carver::Impl::StarOf): the
+  // vertex's incident cells are star_size entries of the carver's star store
+  // from star_begin, valid while star_pass equals the carver's pass.
+  std::uint32_t star_pass = 0;
+  std::uint32_t star_begin = 0;
+  std::uint32_t star_size = 0;
 };
 inline constexpr std::uint8_t kGroupMemoAdding = 1;     // the step added cells to O
 inline constexpr std::uint8_t kGroupMemoAttempted = 2;  // some cell could change (counted)

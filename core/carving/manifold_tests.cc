@@ -82,9 +82,14 @@ bool IsRegularVertex(const Dt& dt, Vertex v, std::uint64_t topology_epoch) {
 }
 
 bool IsRegularStar(Vertex v, const std::vector<Cell>& cells) {
+  return IsRegularStar(v, cells.data(), cells.size());
+}
+
+bool IsRegularStar(Vertex v, const Cell* star, std::size_t size) {
+  const Cell* const star_end = star + size;
   bool any_in = false;
   bool any_out = false;
-  for (const Cell& c : cells) (InO(c) ? any_in : any_out) = true;
+  for (const Cell* c = star; c != star_end; ++c) (InO(*c) ? any_in : any_out) = true;
   if (!any_in || !any_out) return true;
   struct LinkVertex {
     Vertex v;
@@ -104,7 +109,8 @@ bool IsRegularStar(Vertex v, const std::vector<Cell>& cells) {
     link.push_back({a, {b, Vertex()}, 1});
     return true;
   };
-  for (const Cell& c : cells) {
+  for (const Cell* it = star; it != star_end; ++it) {
+    const Cell& c = *it;
     if (!InO(c)) continue;
     const int iv = c->index(v);
     for (int j = 0; j < 4; ++j) {

@@ -38,5 +38,6 @@ void RecountIncidentO(const Dt& dt);
 bool IsRegularVertex(const Dt& dt, Vertex v, std::uint64_t topology_epoch);
 // The same from v's incident cells, already enumerated by the caller.
 bool IsRegularStar(Vertex v, const std::vector<Cell>& star);
+bool IsRegularStar(Vertex v, const Cell* star, std::size_t size);
 
 }  // namespace edgecarve::carving_internal
