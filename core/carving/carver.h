@@ -10,7 +10,9 @@
 // from the newest camera is retired: its surface goes to a
 // RetiredSurfaceSink once, its cells, points and rays are released.
 //
-// Threads: a Carver is used by one thread at a time (no internal locking).
+// Threads: a Carver is used by one thread at a time (no internal locking),
+// const methods included: they write scratch state and memos in the cells
+// and vertices.
 #pragma once
 
 #include <cstdint>

@@ -18,10 +18,11 @@ struct CarverOptions {
   double free_vote_threshold = 1.0;  // a cell is free space when vote >= this (votes)
   // A cell may join or leave O only when at least one ray traversed it.
   bool require_traversal = true;
-  // The cone stops short of the surface: a traversed cell spreads only when
-  // all its vertices are at least this far from the ray's point, so spreading
-  // never reaches the cells just in front of and behind the observed surface
-  // (m; 0 = spread along the whole ray).
+  // The cone stops short of the ray's point: a traversed cell spreads only
+  // when all its vertices are at least this far from it, which keeps the
+  // spreading off the cells around the observed point (m; 0 = spread along
+  // the whole ray). Matters only without require_traversal; on the KITTI
+  // sample no stop distance kept the surface (docs/CARVING.md, session 6).
   double cone_stop_m = 0.0;
 
   // Steiner points: a sparse set of grid points around the cameras, so every
