@@ -55,15 +55,7 @@ bool Carver::Impl::SingleCellTest(Cell c, bool adding) const {
 
 // IsRegularVertex with the star taken from the pass's star cache.
 bool Carver::Impl::IsRegular(Vertex v) const {
-  carving_internal::VertexInfo& info = v->info();
-  const std::uint32_t in_o = info.o_cells;
-  if (in_o == 0) return true;
-  if (info.cell_count_epoch == count_epoch_ && in_o == info.cell_count) return true;
-  const auto [star, size] = StarOf(v);
-  info.cell_count = static_cast<std::uint32_t>(size);
-  info.cell_count_epoch = count_epoch_;
-  if (in_o == info.cell_count) return true;
-  return carving_internal::IsRegularStar(v, star, size);
+  return carving_internal::IsRegularVertexWith(v, count_epoch_, [&] { return StarOf(v); });
 }
 
 // A several-at-once step enumerates the star of its vertex and of every

@@ -66,19 +66,12 @@ void RecountIncidentO(const Dt& dt) {
   }
 }
 
-// v is regular when its link in the boundary of O is empty or one cycle.
 bool IsRegularVertex(const Dt& dt, Vertex v, std::uint64_t topology_epoch) {
-  VertexInfo& info = v->info();
-  const std::uint32_t in_o = info.o_cells;
-  if (in_o == 0) return true;
-  if (info.cell_count_epoch == topology_epoch && in_o == info.cell_count) return true;
-  // Enumerated once: the star gives the count as well.
-  static thread_local std::vector<Cell> cells;
-  IncidentCells(dt, v, &cells);
-  info.cell_count = static_cast<std::uint32_t>(cells.size());
-  info.cell_count_epoch = topology_epoch;
-  if (in_o == info.cell_count) return true;
-  return IsRegularStar(v, cells);
+  return IsRegularVertexWith(v, topology_epoch, [&] {
+    static thread_local std::vector<Cell> cells;
+    IncidentCells(dt, v, &cells);
+    return std::pair<const Cell*, std::size_t>(cells.data(), cells.size());
+  });
 }
 
 bool IsRegularStar(Vertex v, const std::vector<Cell>& cells) {

@@ -2,6 +2,8 @@
 // Internal to core/carving (and its tests and benchmarks).
 #pragma once
 
+#include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "core/carving/carver_types_internal.h"
@@ -33,11 +35,28 @@ std::uint32_t IncidentCellCount(const Dt& dt, Vertex v, std::uint64_t topology_e
 // and the carver's self check; the carver keeps the counts incrementally).
 void RecountIncidentO(const Dt& dt);
 
-// True when v's link in the boundary of O is empty or a single cycle. Needs
-// o_cells and `topology_epoch` as SingleCellTest does.
-bool IsRegularVertex(const Dt& dt, Vertex v, std::uint64_t topology_epoch);
 // The same from v's incident cells, already enumerated by the caller.
 bool IsRegularStar(Vertex v, const std::vector<Cell>& star);
 bool IsRegularStar(Vertex v, const Cell* star, std::size_t size);
+
+// True when v's link in the boundary of O is empty or a single cycle. Needs
+// o_cells and `topology_epoch` as SingleCellTest does. The star is asked
+// for only when the counts cannot decide: star() returns (cells, size),
+// e.g. from a cache of stars.
+template <typename StarFn>
+bool IsRegularVertexWith(Vertex v, std::uint64_t topology_epoch, StarFn&& star) {
+  VertexInfo& info = v->info();
+  const std::uint32_t in_o = info.o_cells;
+  if (in_o == 0) return true;
+  if (info.cell_count_epoch == topology_epoch && in_o == info.cell_count) return true;
+  // Enumerated once: the star gives the count as well.
+  const auto [cells, size] = star();
+  info.cell_count = static_cast<std::uint32_t>(size);
+  info.cell_count_epoch = topology_epoch;
+  if (in_o == info.cell_count) return true;
+  return IsRegularStar(v, cells, size);
+}
+// With the star enumerated from dt.
+bool IsRegularVertex(const Dt& dt, Vertex v, std::uint64_t topology_epoch);
 
 }  // namespace edgecarve::carving_internal
