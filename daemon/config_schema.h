@@ -350,6 +350,7 @@ void VisitOptions(V& v, CarverOptions& o) {
   v.Field("retirement_enabled", o.retirement_enabled);
   v.Field("retire_distance_m", o.retire_distance_m);
   v.Field("retire_bucket_m", o.retire_bucket_m);
+  v.Field("retire_removal_spread", o.retire_removal_spread);
   v.Field("max_points", o.max_points);
   v.Field("max_cells", o.max_cells);
   v.Field("exclude_steiner_triangles", o.exclude_steiner_triangles);

@@ -103,14 +103,19 @@ std::uint64_t Carver::Impl::FiniteCellCount() const {
   return dt_.number_of_cells() - infinite;
 }
 
+void Carver::Impl::FillState(CarverStats* s) const {
+  s->cells = FiniteCellCount();
+  s->vertices = dt_.number_of_vertices();
+  s->o_cells = o_cells_;
+  s->surface_triangles = boundary_facets_;
+  s->live_rays = live_rays_;
+  s->pending_points = pending_.size();
+  s->vertices_awaiting_removal = removal_queue_.size();
+}
+
 CarverStats Carver::Impl::totals() const {
   CarverStats t = totals_;
-  t.cells = FiniteCellCount();
-  t.vertices = dt_.number_of_vertices();
-  t.o_cells = o_cells_;
-  t.surface_triangles = boundary_facets_;
-  t.live_rays = live_rays_;
-  t.pending_points = pending_.size();
+  FillState(&t);
   return t;
 }
 
@@ -557,12 +562,7 @@ CarverStats Carver::Impl::Update(const MapUpdate& update) {
   stats_.total_ns = NowNs() - start;
   AddCounts(stats_, &totals_);
   CarverStats out = stats_;
-  out.cells = FiniteCellCount();
-  out.vertices = dt_.number_of_vertices();
-  out.o_cells = o_cells_;
-  out.surface_triangles = boundary_facets_;
-  out.live_rays = live_rays_;
-  out.pending_points = pending_.size();
+  FillState(&out);
   return out;
 }
 

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -142,6 +143,8 @@ class Carver::Impl {
   void FreePoint(std::uint32_t slot);
   std::uint32_t NewStamp() { return ++stamp_; }
   std::uint64_t FiniteCellCount() const;
+  // The "state after the update" fields of CarverStats.
+  void FillState(CarverStats* s) const;
 
   // carver_votes.cc: walks and votes.
   Cell CameraCell(CameraRecord& camera, Cell hint);
@@ -260,6 +263,9 @@ class Carver::Impl {
   void Retire(bool everything);
   void EmitAndRetire(const std::vector<Cell>& cells);
   void LockAround(const std::vector<Cell>& retired);
+  // Moves the candidates all of whose cells are retired from their buckets
+  // to removal_queue_, then removes this update's quota of the queue
+  // (CarverOptions::retire_removal_spread).
   void RemoveRetiredVertices(const std::vector<Vertex>& candidates,
                              const std::vector<std::uint64_t>& bucket_keys);
   void DeleteFarCameras(bool everything);
@@ -317,6 +323,8 @@ class Carver::Impl {
   std::uint32_t vote_epoch_ = 0;  // bumped at the start of every grow and shrink pass
   std::uint64_t o_cells_ = 0;
   std::unordered_map<std::uint64_t, std::vector<Vertex>> buckets_;
+  // Retired vertices waiting for removal, oldest first; not in buckets_.
+  std::deque<Vertex> removal_queue_;
   Eigen::Vector3d newest_camera_ = Eigen::Vector3d::Zero();
   bool have_camera_ = false;
 

@@ -35,6 +35,9 @@ std::string CarverOptions::Check() const {
     if (!std::isfinite(retire_bucket_m) || retire_bucket_m <= 0.0) {
       return "retire_bucket_m must be > 0";
     }
+    if (retire_removal_spread < 1 || retire_removal_spread > 1000) {
+      return "retire_removal_spread must be in [1, 1000]";
+    }
   }
   if (max_points == 0 || max_cells == 0) return "max_points and max_cells must be > 0";
   if (!std::isfinite(artifact_angle_deg) || artifact_angle_deg <= 0.0 ||

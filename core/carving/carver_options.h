@@ -55,6 +55,12 @@ struct CarverOptions {
   bool retirement_enabled = true;
   double retire_distance_m = 100.0;  // (m)
   double retire_bucket_m = 16.0;     // size of the vertex buckets scanned for retirement (m)
+  // Removing retired vertices (CGAL's hole retriangulation) is spread over
+  // updates: each update removes 1/retire_removal_spread of those waiting,
+  // rounded up. A bucket row falling behind frees a few thousand vertices at
+  // once, which took 200 ms in one update. The backlog drains geometrically,
+  // so memory stays bounded (updates; 1 = all at once).
+  int retire_removal_spread = 8;
 
   // Caps on the live triangulation: new points are rejected (and counted)
   // once it holds max_points points; no insertion, Steiner points included,

@@ -114,28 +114,50 @@ void Carver::Impl::DeleteFarCameras(bool everything) {
 
 void Carver::Impl::RemoveRetiredVertices(const std::vector<Vertex>& candidates,
                                          const std::vector<std::uint64_t>& bucket_keys) {
-  std::vector<Vertex> removable;
-  std::vector<Cell> destroyed;
   std::vector<Cell> around;
-  for (const Vertex& v : candidates) {
+  auto all_retired = [&](const Vertex& v) {
     around.clear();
     dt_.incident_cells(v, std::back_inserter(around));
-    const bool all_retired = std::all_of(around.begin(), around.end(), [&](const Cell& c) {
+    return std::all_of(around.begin(), around.end(), [&](const Cell& c) {
       return dt_.is_infinite(c) || (c->info().flags & kRetired);
     });
-    if (!all_retired) continue;
-    removable.push_back(v);
-    destroyed.insert(destroyed.end(), around.begin(), around.end());
+  };
+  bool queued = false;
+  for (const Vertex& v : candidates) {
+    if (!all_retired(v)) continue;
+    v->info().doomed = true;
+    removal_queue_.push_back(v);
+    queued = true;
+  }
+  if (queued) {
+    for (std::uint64_t key : bucket_keys) {
+      auto& list = buckets_[key];
+      list.erase(std::remove_if(list.begin(), list.end(),
+                                [](const Vertex& v) { return v->info().doomed; }),
+                 list.end());
+      if (list.empty()) buckets_.erase(key);
+    }
+  }
+  if (removal_queue_.empty()) return;
+  const auto spread = static_cast<std::size_t>(options_.retire_removal_spread);
+  const std::size_t quota = (removal_queue_.size() + spread - 1) / spread;
+  // A queued vertex's filler cells may since have been destroyed by an
+  // insertion, and their locked replacements are not retired: such a vertex
+  // goes back to its bucket.
+  std::vector<Vertex> removable;
+  std::vector<Cell> destroyed;
+  for (std::size_t i = 0; i < quota && !removal_queue_.empty(); ++i) {
+    const Vertex v = removal_queue_.front();
+    removal_queue_.pop_front();
+    if (all_retired(v)) {
+      removable.push_back(v);
+      destroyed.insert(destroyed.end(), around.begin(), around.end());
+    } else {
+      v->info().doomed = false;
+      BucketAdd(v);
+    }
   }
   if (removable.empty()) return;
-  for (const Vertex& v : removable) v->info().doomed = true;
-  for (std::uint64_t key : bucket_keys) {
-    auto& list = buckets_[key];
-    list.erase(
-        std::remove_if(list.begin(), list.end(), [](const Vertex& v) { return v->info().doomed; }),
-        list.end());
-    if (list.empty()) buckets_.erase(key);
-  }
   // Rays of removed points go for good; rays through destroyed cells are
   // untraced now and retraced in the new cells.
   for (const Vertex& v : removable) {

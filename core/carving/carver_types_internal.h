@@ -103,7 +103,7 @@ struct VertexInfo {
   std::uint64_t group_memo_blocker_mask[2] = {0, 0};
   const VertexInfo* group_memo_blocker = nullptr;
   std::uint8_t group_memo = 0;  // kGroupMemo* bits
-  bool doomed = false;          // about to be removed (retirement)
+  bool doomed = false;          // in Carver::Impl::removal_queue_ (retirement)
   bool near_retired = false;    // incident to a retired cell: its cells are locked
   // Scratch of mesh building (Carver::Impl::BuildMesh): the vertex's index
   // in the mesh being built; only meaningful inside one BuildMesh call.

@@ -3,7 +3,7 @@
 //
 //   edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]
 //       [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]
-//       [--require-traversal 0|1] [--cone-stop METRES]
+//       [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]
 //       [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]
 // --input replays a map-input export (core/carving/map_export.h), e.g. the
 // KITTI sample's from edgecarve-frontend-bench --export-map, instead of the
@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
   int require_traversal = 1;
   double cone_stop_m = 0.0;
   int retire = 1;
+  int removal_spread = -1;  // -1: the library default
   int max_rays = -1;       // -1: the library default
   std::string input_path;  // replay exported back-end input instead of the synthetic drive
   int artifacts_every = 0;
@@ -94,7 +95,7 @@ int main(int argc, char** argv) {
       "usage: edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]\n"
       "  [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]\n"
       "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n"
-      "  [--require-traversal 0|1] [--cone-stop METRES]\n";
+      "  [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]\n";
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--help" || key == "-h") {
@@ -120,6 +121,8 @@ int main(int argc, char** argv) {
       cone_stop_m = std::atof(value);
     else if (key == "--retire")
       retire = std::atoi(value);
+    else if (key == "--removal-spread")
+      removal_spread = std::atoi(value);
     else if (key == "--artifacts-every")
       artifacts_every = std::atoi(value);
     else if (key == "--report-every")
@@ -145,6 +148,7 @@ int main(int argc, char** argv) {
   options.require_traversal = require_traversal != 0;
   options.cone_stop_m = cone_stop_m;
   options.retirement_enabled = retire != 0;
+  if (removal_spread >= 0) options.retire_removal_spread = removal_spread;
   if (max_rays >= 0) options.max_rays_per_point = static_cast<std::size_t>(max_rays);
   edgecarve::SyntheticDriveOptions drive_options;
   drive_options.points_per_keyframe = points;

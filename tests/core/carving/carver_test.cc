@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <sstream>
 
 #include "core/carving/map_export.h"
@@ -134,6 +135,49 @@ TEST(Carver, ConeStopFreesFewerCellsAndKeepsVotesExact) {
   }
   EXPECT_GT(o_cells[1], 100U);
   EXPECT_LT(o_cells[1], o_cells[0]);
+}
+
+// A bucket row falling behind the retirement distance frees many vertices
+// at once. With a spread of S updates each update removes a 1/S share of
+// the waiting ones, so the largest removal shrinks while the backlog still
+// drains and the surface stays whole.
+TEST(Carver, RetiredVertexRemovalIsSpreadOverUpdates) {
+  std::uint64_t largest[2] = {0, 0};
+  std::uint64_t removed[2] = {0, 0};
+  const int spreads[2] = {1, 4};
+  for (int variant = 0; variant < 2; ++variant) {
+    CarverOptions o = SmallOptions();
+    o.retire_removal_spread = spreads[variant];
+    o.exclude_steiner_triangles = false;  // chunks + live surface close up
+    InMemorySurfaceSink sink;
+    Carver carver(o, &sink);
+    SyntheticDrive drive(SmallDrive());
+    for (int k = 0; k < 70; ++k) {
+      const CarverStats s = carver.Update(drive.Next());
+      const std::uint64_t waiting = s.vertices_awaiting_removal + s.vertices_removed;
+      // A vertex that stopped being removable goes back to its bucket, so
+      // fewer than the quota may go.
+      EXPECT_LE(s.vertices_removed, (waiting + spreads[variant] - 1) / spreads[variant])
+          << "variant " << variant << " update " << k;
+      if (spreads[variant] == 1) {
+        EXPECT_EQ(s.vertices_awaiting_removal, 0U) << "update " << k;
+      }
+      largest[variant] = std::max(largest[variant], s.vertices_removed);
+    }
+    const CarverStats t = carver.totals();
+    removed[variant] = t.vertices_removed;
+    ASSERT_EQ(carver.CheckInvariants(), "") << "variant " << variant;
+    TriangleMesh live;
+    carver.ExtractLiveMesh(&live);
+    std::vector<const TriangleMesh*> parts{&live};
+    for (const TriangleMesh& chunk : sink.chunks()) parts.push_back(&chunk);
+    const TopologyReport topo = AnalyzeTopology(testing::MergeMeshes(parts));
+    EXPECT_TRUE(topo.IsOrientedManifold()) << "variant " << variant << ": " << topo.Summary();
+    EXPECT_EQ(topo.boundary_edges, 0U) << "variant " << variant << ": " << topo.Summary();
+  }
+  EXPECT_GT(removed[0], 300U);
+  EXPECT_LT(largest[1], largest[0]);
+  EXPECT_GT(removed[1], removed[0] * 8 / 10);
 }
 
 TEST(Carver, PointsInCarvedSpaceAreShrunkOrDeferredNeverLost) {
