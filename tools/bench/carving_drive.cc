@@ -4,12 +4,14 @@
 //   edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]
 //       [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]
 //       [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]
+//       [--max-shrink-rings N] [--per-update 0|1]
 //       [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]
 // --input replays a map-input export (core/carving/map_export.h), e.g. the
 // KITTI sample's from edgecarve-frontend-bench --export-map, instead of the
 // synthetic drive; --keyframes then caps the number of updates.
 // Prints one line per report interval (distance, RSS, live sizes) and a
-// final summary: per-stage mean / p99 ms, ray-walk throughput, artifacts.
+// final summary: per-stage mean / p99 ms, ray-walk throughput, artifacts;
+// --per-update 1 adds each update's stage times.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -83,10 +85,12 @@ int main(int argc, char** argv) {
   double cone_stop_m = 0.0;
   int retire = 1;
   int removal_spread = -1;  // -1: the library default
+  int max_shrink_rings = -1;  // -1: the library default
   int max_rays = -1;       // -1: the library default
   std::string input_path;  // replay exported back-end input instead of the synthetic drive
   int artifacts_every = 0;
   int report_every = 100;
+  int per_update = 0;  // 1: one timing line per update
   std::string export_path;
   double rate_hz = 10.0;
   int min_views = 5;
@@ -95,7 +99,8 @@ int main(int argc, char** argv) {
       "usage: edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]\n"
       "  [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]\n"
       "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n"
-      "  [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]\n";
+      "  [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]\n"
+      "  [--max-shrink-rings N] [--per-update 0|1]\n";
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--help" || key == "-h") {
@@ -123,10 +128,14 @@ int main(int argc, char** argv) {
       retire = std::atoi(value);
     else if (key == "--removal-spread")
       removal_spread = std::atoi(value);
+    else if (key == "--max-shrink-rings")
+      max_shrink_rings = std::atoi(value);
     else if (key == "--artifacts-every")
       artifacts_every = std::atoi(value);
     else if (key == "--report-every")
       report_every = std::atoi(value);
+    else if (key == "--per-update")
+      per_update = std::atoi(value);
     else if (key == "--export")
       export_path = value;
     else if (key == "--input")
@@ -149,6 +158,7 @@ int main(int argc, char** argv) {
   options.cone_stop_m = cone_stop_m;
   options.retirement_enabled = retire != 0;
   if (removal_spread >= 0) options.retire_removal_spread = removal_spread;
+  if (max_shrink_rings >= 0) options.max_shrink_rings = max_shrink_rings;
   if (max_rays >= 0) options.max_rays_per_point = static_cast<std::size_t>(max_rays);
   edgecarve::SyntheticDriveOptions drive_options;
   drive_options.points_per_keyframe = points;
@@ -205,6 +215,17 @@ int main(int argc, char** argv) {
     extract.push_back(extract_ms);
     traversed += s.cells_traversed;
     trace_s += s.trace_ns * 1e-9;
+    if (per_update != 0) {
+      std::printf(
+          "update %d points %zu inserted %llu deferred %llu retried %llu into_o %llu out_of_o %llu "
+          "total %.1f insert %.1f shrink %.1f trace %.1f grow %.1f retire %.1f extract %.1f ms\n",
+          k, update.points.size(), static_cast<unsigned long long>(s.points_inserted),
+          static_cast<unsigned long long>(s.points_deferred),
+          static_cast<unsigned long long>(s.points_retried),
+          static_cast<unsigned long long>(s.cells_added_to_o),
+          static_cast<unsigned long long>(s.cells_removed_from_o), total.back(), insert.back(),
+          shrink.back(), trace.back(), grow.back(), retire_ms.back(), extract_ms);
+    }
     if (artifacts_every > 0 && k % artifacts_every == artifacts_every - 1) {
       artifacts_sum += carver.CountCriticalArtifacts();
       ++artifact_samples;
