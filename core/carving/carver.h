@@ -90,7 +90,7 @@ struct CarverStats {
   std::uint64_t o_cells = 0;
   std::uint64_t surface_triangles = 0;  // live boundary facets (incl. Steiner ones)
   std::uint64_t live_rays = 0;
-  std::uint64_t pending_points = 0;  // deferred, waiting for a retry
+  std::uint64_t pending_points = 0;             // deferred, waiting for a retry
   std::uint64_t vertices_awaiting_removal = 0;  // retired (retire_removal_spread)
 };
 

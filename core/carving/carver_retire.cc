@@ -114,7 +114,7 @@ void Carver::Impl::DeleteFarCameras(bool everything) {
 
 void Carver::Impl::RemoveRetiredVertices(const std::vector<Vertex>& candidates,
                                          const std::vector<std::uint64_t>& bucket_keys) {
-  std::vector<Cell> around;
+  std::vector<Cell> around;  // all_retired leaves v's star here
   auto all_retired = [&](const Vertex& v) {
     around.clear();
     dt_.incident_cells(v, std::back_inserter(around));

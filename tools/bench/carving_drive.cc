@@ -84,10 +84,10 @@ int main(int argc, char** argv) {
   int require_traversal = 1;
   double cone_stop_m = 0.0;
   int retire = 1;
-  int removal_spread = -1;  // -1: the library default
+  int removal_spread = -1;    // -1: the library default
   int max_shrink_rings = -1;  // -1: the library default
-  int max_rays = -1;       // -1: the library default
-  std::string input_path;  // replay exported back-end input instead of the synthetic drive
+  int max_rays = -1;          // -1: the library default
+  std::string input_path;     // replay exported back-end input instead of the synthetic drive
   int artifacts_every = 0;
   int report_every = 100;
   int per_update = 0;  // 1: one timing line per update
