@@ -153,7 +153,7 @@ std::string Carver::Impl::CheckInvariants() const {
     }
     // A numbered star: every cell knows its number and o_mask its O flags.
     const carving_internal::VertexInfo& vi = v->info();
-    if (vi.numbered != 0 && vi.changed <= vi.numbered) {
+    if (vi.StarNumbered()) {
       std::vector<Cell> star;
       dt_.incident_cells(v, std::back_inserter(star));
       std::uint64_t mask[2] = {0, 0};

@@ -182,7 +182,7 @@ bool Carver::Impl::GroupMemoValid(Vertex v, bool adding, bool* attempted) const 
 
 bool Carver::Impl::NumberStar(Vertex v, const std::vector<Cell>& star) {
   carving_internal::VertexInfo& info = v->info();
-  if (info.numbered != 0 && info.changed <= info.numbered) return true;
+  if (info.StarNumbered()) return true;
   if (star.size() > carving_internal::kMaxNumberedStar) return false;
   info.o_mask[0] = 0;
   info.o_mask[1] = 0;
@@ -269,8 +269,7 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
     if (!GroupMemoUsable(adding) || !NumberStar(v, star)) return false;
     if (blocker != Vertex()) {
       // NumberStar does not read the star of a vertex already numbered.
-      const carving_internal::VertexInfo& b = blocker->info();
-      if (b.numbered == 0 || b.changed > b.numbered) {
+      if (!blocker->info().StarNumbered()) {
         const auto [begin, size] = StarOf(blocker);
         star.assign(begin, begin + size);
       }

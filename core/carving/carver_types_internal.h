@@ -97,6 +97,8 @@ struct VertexInfo {
   // refuses again.
   std::uint64_t changed = 0;
   std::uint64_t numbered = 0;  // 0: star not numbered
+  // The star's numbering and o_mask are current (see above).
+  bool StarNumbered() const { return numbered != 0 && changed <= numbered; }
   std::uint64_t o_mask[2] = {0, 0};
   std::uint64_t group_memo_time = 0;  // 0: no memo
   std::uint64_t group_memo_mask[2] = {0, 0};
