@@ -245,7 +245,7 @@ void Carver::Impl::FreePoint(std::uint32_t slot) {
 void Carver::Impl::RejectPoint(std::uint32_t slot) { FreePoint(slot); }
 
 void Carver::Impl::AssignIdsAround(Vertex v, std::uint8_t extra_flags) {
-  static thread_local std::vector<Cell> cells;
+  std::vector<Cell>& cells = scratch_.new_cells;
   carving_internal::IncidentCells(dt_, v, &cells);
   for (const Cell& c : cells) {
     if (c->info().id != 0) continue;
@@ -287,7 +287,7 @@ void Carver::Impl::FinishInsertedVertex(Vertex v, const Candidate& cand) {
 // it replaced were untraced and shrunk out of O before the insertion, and
 // the rays crossing them are walked again through the new ones).
 Cell Carver::Impl::UndoInsertion(Vertex v) {
-  static thread_local std::vector<Cell> fresh;
+  std::vector<Cell>& fresh = scratch_.undone_cells;
   fresh.clear();
   dt_.remove_and_give_new_cells(v, std::back_inserter(fresh));
   for (const Cell& c : fresh) {

@@ -24,6 +24,7 @@
 
 #include "core/carving/carver.h"
 #include "core/carving/carver_types_internal.h"
+#include "core/carving/manifold_tests_internal.h"
 #include "core/carving/ray_walk_internal.h"
 
 namespace edgecarve {
@@ -327,6 +328,26 @@ class Carver::Impl {
   std::deque<Vertex> removal_queue_;
   Eigen::Vector3d newest_camera_ = Eigen::Vector3d::Zero();
   bool have_camera_ = false;
+
+  // Buffers of single calls, members only so that they keep their capacity
+  // from call to call (no per-call allocation, no function-local statics).
+  // One per function that needs it, and no function holding one calls
+  // another that uses the same; what they hold means nothing between calls.
+  struct Scratch {
+    std::vector<carving_internal::WalkStep> trace_path;     // TraceRay
+    std::vector<carving_internal::WalkStep> untrace_path;   // UntraceRay
+    std::vector<carving_internal::WalkStep> plan_run;       // PlanLocalRetrace
+    std::vector<carving_internal::WalkStep> plan_all_runs;  // PlanLocalRetrace
+    std::vector<carving_internal::WalkStep> retrace_added;  // RetraceAround
+    std::vector<carving_internal::WalkStep> retrace_path;   // RetraceAround
+    std::vector<Cell> new_cells;                            // AssignIdsAround
+    std::vector<Cell> undone_cells;                         // UndoInsertion
+    std::vector<Cell> group_star;                           // TryGroupChange
+    std::vector<Cell> group_cells;                          // TryGroupChange
+    std::vector<Vertex> group_vertices;                     // EvaluateGroupChange
+    carving_internal::ManifoldScratch manifold;             // the manifold tests
+  };
+  mutable Scratch scratch_;
 
   mutable std::vector<Cell> star_store_;    // StarOf: stars of the current pass
   mutable std::vector<Cell> star_scratch_;  // StarOf outside a pass

@@ -50,12 +50,13 @@ bool Carver::Impl::CanLeave(Cell c) const {
 }
 
 bool Carver::Impl::SingleCellTest(Cell c, bool adding) const {
-  return carving_internal::SingleCellTest(dt_, c, adding, count_epoch_);
+  return carving_internal::SingleCellTest(dt_, c, adding, count_epoch_, &scratch_.manifold);
 }
 
 // IsRegularVertex with the star taken from the pass's star cache.
 bool Carver::Impl::IsRegular(Vertex v) const {
-  return carving_internal::IsRegularVertexWith(v, count_epoch_, [&] { return StarOf(v); });
+  return carving_internal::IsRegularVertexWith(
+      v, count_epoch_, [&] { return StarOf(v); }, &scratch_.manifold);
 }
 
 // A several-at-once step enumerates the star of its vertex and of every
@@ -223,9 +224,9 @@ bool Carver::Impl::EvaluateGroupChange(Vertex v, bool adding, std::vector<Cell>*
   flip(adding);
   // v first (its star is at hand): it is in every changed cell, so it is
   // the likeliest to fail.
-  bool ok = carving_internal::IsRegularStar(v, cells);
+  bool ok = carving_internal::IsRegularStar(v, cells, &scratch_.manifold);
   if (ok) {
-    static thread_local std::vector<Vertex> to_check;
+    std::vector<Vertex>& to_check = scratch_.group_vertices;
     to_check.clear();
     for (const Cell& c : *group) {
       for (int i = 0; i < 4; ++i) {
@@ -258,8 +259,8 @@ bool Carver::Impl::TryGroupChange(Vertex v, bool adding, std::vector<Cell>* chan
     }
     return false;
   }
-  static thread_local std::vector<Cell> star;
-  static thread_local std::vector<Cell> group;
+  std::vector<Cell>& star = scratch_.group_star;
+  std::vector<Cell>& group = scratch_.group_cells;
   Vertex blocker;
   const bool ok = EvaluateGroupChange(v, adding, &star, &group, &blocker);
   if (!group.empty()) ++stats_.group_attempts;

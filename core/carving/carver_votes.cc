@@ -211,7 +211,7 @@ void Carver::Impl::MarkSpreadDirty(Cell c, int entry, int exit) {
 bool Carver::Impl::TraceRay(std::uint32_t ray_slot) {
   RayRecord& ray = rays_[ray_slot];
   assert(ray.state == RayState::kIdle);
-  static thread_local std::vector<WalkStep> path;
+  std::vector<WalkStep>& path = scratch_.trace_path;
   if (!WalkFromCamera(ray, &path)) {
     ++stats_.walk_failures;
     return false;
@@ -234,7 +234,7 @@ void Carver::Impl::TraceRays(const std::vector<std::uint32_t>& rays, std::uint64
 void Carver::Impl::UntraceRay(std::uint32_t ray_slot) {
   RayRecord& ray = rays_[ray_slot];
   assert(ray.state == RayState::kTraced);
-  static thread_local std::vector<WalkStep> path;
+  std::vector<WalkStep>& path = scratch_.untrace_path;
   const bool ok = WalkFromCamera(ray, &path);
   assert(ok);
   (void)ok;
@@ -315,8 +315,8 @@ bool Carver::Impl::PlanLocalRetrace(const RayTouch* touches, std::size_t count,
     }
     return -1;
   };
-  static thread_local std::vector<WalkStep> run;
-  static thread_local std::vector<WalkStep> all_runs;
+  std::vector<WalkStep>& run = scratch_.plan_run;
+  std::vector<WalkStep>& all_runs = scratch_.plan_all_runs;
   all_runs.clear();
   const std::size_t first_plan = plans->size();
   for (std::size_t k = 0; k < count; ++k) {
@@ -464,8 +464,8 @@ bool Carver::Impl::WalkOutsideRuns(const RayRecord& ray, const LocalRetrace* run
 // The runs of one ray (consecutive plans) are walked one after the other
 // into one path, applied at once when every run ended where planned.
 void Carver::Impl::RetraceAround(const AffectedRays& affected) {
-  static thread_local std::vector<WalkStep> added;
-  static thread_local std::vector<WalkStep> path;
+  std::vector<WalkStep>& added = scratch_.retrace_added;
+  std::vector<WalkStep>& path = scratch_.retrace_path;
   const std::vector<LocalRetrace>& plans = affected.local;
   for (std::size_t first = 0; first < plans.size();) {
     std::size_t last = first + 1;

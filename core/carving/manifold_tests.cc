@@ -14,12 +14,12 @@ void IncidentCells(const Dt& dt, Vertex v, std::vector<Cell>* cells) {
   dt.incident_cells(v, std::back_inserter(*cells));
 }
 
-std::uint32_t IncidentCellCount(const Dt& dt, Vertex v, std::uint64_t topology_epoch) {
+std::uint32_t IncidentCellCount(const Dt& dt, Vertex v, std::uint64_t topology_epoch,
+                                ManifoldScratch* scratch) {
   VertexInfo& info = v->info();
   if (info.cell_count_epoch != topology_epoch) {
-    static thread_local std::vector<Cell> cells;
-    IncidentCells(dt, v, &cells);
-    info.cell_count = static_cast<std::uint32_t>(cells.size());
+    IncidentCells(dt, v, &scratch->cells);
+    info.cell_count = static_cast<std::uint32_t>(scratch->cells.size());
     info.cell_count_epoch = topology_epoch;
   }
   return info.cell_count;
@@ -27,7 +27,8 @@ std::uint32_t IncidentCellCount(const Dt& dt, Vertex v, std::uint64_t topology_e
 
 // Short-circuited single-tetrahedron test: the count F of facet neighbours
 // on the other side decides which vertex or edge must be checked.
-bool SingleCellTest(const Dt& dt, Cell c, bool adding, std::uint64_t topology_epoch) {
+bool SingleCellTest(const Dt& dt, Cell c, bool adding, std::uint64_t topology_epoch,
+                    ManifoldScratch* scratch) {
   auto other = [&](Cell d) { return adding ? InO(d) : !InO(d); };
   int f = 0;
   int fi[4];
@@ -38,7 +39,7 @@ bool SingleCellTest(const Dt& dt, Cell c, bool adding, std::uint64_t topology_ep
   // with the (cached) number of incident cells.
   auto vertex_touches = [&](Vertex v) {
     if (adding) return v->info().o_cells > 0;
-    return v->info().o_cells < IncidentCellCount(dt, v, topology_epoch);
+    return v->info().o_cells < IncidentCellCount(dt, v, topology_epoch, scratch);
   };
   if (f == 0) {
     for (int i = 0; i < 4; ++i) {
@@ -66,30 +67,29 @@ void RecountIncidentO(const Dt& dt) {
   }
 }
 
-bool IsRegularVertex(const Dt& dt, Vertex v, std::uint64_t topology_epoch) {
-  return IsRegularVertexWith(v, topology_epoch, [&] {
-    static thread_local std::vector<Cell> cells;
-    IncidentCells(dt, v, &cells);
-    return std::pair<const Cell*, std::size_t>(cells.data(), cells.size());
-  });
+bool IsRegularVertex(const Dt& dt, Vertex v, std::uint64_t topology_epoch,
+                     ManifoldScratch* scratch) {
+  return IsRegularVertexWith(
+      v, topology_epoch,
+      [&] {
+        IncidentCells(dt, v, &scratch->cells);
+        return std::pair<const Cell*, std::size_t>(scratch->cells.data(), scratch->cells.size());
+      },
+      scratch);
 }
 
-bool IsRegularStar(Vertex v, const std::vector<Cell>& cells) {
-  return IsRegularStar(v, cells.data(), cells.size());
+bool IsRegularStar(Vertex v, const std::vector<Cell>& cells, ManifoldScratch* scratch) {
+  return IsRegularStar(v, cells.data(), cells.size(), scratch);
 }
 
-bool IsRegularStar(Vertex v, const Cell* star, std::size_t size) {
+bool IsRegularStar(Vertex v, const Cell* star, std::size_t size, ManifoldScratch* scratch) {
   const Cell* const star_end = star + size;
   bool any_in = false;
   bool any_out = false;
   for (const Cell* c = star; c != star_end; ++c) (InO(*c) ? any_in : any_out) = true;
   if (!any_in || !any_out) return true;
-  struct LinkVertex {
-    Vertex v;
-    Vertex n[2];
-    int degree;
-  };
-  static thread_local std::vector<LinkVertex> link;
+  using LinkVertex = ManifoldScratch::LinkVertex;
+  std::vector<LinkVertex>& link = scratch->link;
   link.clear();
   auto add_half = [&](Vertex a, Vertex b) {
     for (LinkVertex& lv : link) {

@@ -90,10 +90,12 @@ void BM_SingleCellTest(benchmark::State& state) {
       }
     }
   }
+  ManifoldScratch scratch;
   std::size_t k = 0;
   for (auto _ : state) {
     const Cell c = cells[k++ % cells.size()];
-    benchmark::DoNotOptimize(SingleCellTest(scene.dt, c, (c->info().flags & kInO) == 0, kEpoch));
+    benchmark::DoNotOptimize(
+        SingleCellTest(scene.dt, c, (c->info().flags & kInO) == 0, kEpoch, &scratch));
   }
 }
 BENCHMARK(BM_SingleCellTest);
@@ -101,10 +103,11 @@ BENCHMARK(BM_SingleCellTest);
 void BM_IsRegularVertex(benchmark::State& state) {
   Scene& scene = SharedScene();
   MarkO(scene);
+  ManifoldScratch scratch;
   std::size_t k = 0;
   for (auto _ : state) {
     const Vertex v = scene.points[k++ % scene.points.size()];
-    benchmark::DoNotOptimize(IsRegularVertex(scene.dt, v, kEpoch));
+    benchmark::DoNotOptimize(IsRegularVertex(scene.dt, v, kEpoch, &scratch));
   }
 }
 BENCHMARK(BM_IsRegularVertex);

@@ -49,6 +49,7 @@ TEST(ManifoldTests, ShortCircuitedTestMatchesFullClassification) {
   for (int k = 0; k < 400; ++k) dt.insert(Point(u(rng), u(rng), u(rng)));
   std::bernoulli_distribution coin(0.5);
   int compared = 0;
+  ManifoldScratch scratch;
   for (int round = 0; round < 5; ++round) {
     // Blobby O: cells whose first vertex lies in a random ball.
     const Point centre(u(rng), u(rng), u(rng));
@@ -61,7 +62,8 @@ TEST(ManifoldTests, ShortCircuitedTestMatchesFullClassification) {
     RecountIncidentO(dt);
     for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
       const bool adding = !InO(c);
-      ASSERT_EQ(SingleCellTest(dt, c, adding, kEpoch), BruteForceSingleCell(dt, c, adding));
+      ASSERT_EQ(SingleCellTest(dt, c, adding, kEpoch, &scratch),
+                BruteForceSingleCell(dt, c, adding));
       ++compared;
     }
   }
@@ -78,11 +80,12 @@ TEST(ManifoldTests, RegularityOfSimpleConfigurations) {
   dt.incident_cells(v, std::back_inserter(cells));
   for (const Cell& c : cells) c->info().flags = 0;
   RecountIncidentO(dt);
-  EXPECT_TRUE(IsRegularVertex(dt, v, kEpoch));  // no boundary at v
+  ManifoldScratch scratch;
+  EXPECT_TRUE(IsRegularVertex(dt, v, kEpoch, &scratch));  // no boundary at v
   cells.front()->info().flags = kInO;
   RecountIncidentO(dt);
   if (!dt.is_infinite(cells.front())) {
-    EXPECT_TRUE(IsRegularVertex(dt, v, kEpoch));  // one tetrahedron: a disc
+    EXPECT_TRUE(IsRegularVertex(dt, v, kEpoch, &scratch));  // one tetrahedron: a disc
   }
   // Two cells at v sharing only v: two cycles, not regular.
   for (const Cell& a : cells) {
@@ -95,7 +98,7 @@ TEST(ManifoldTests, RegularityOfSimpleConfigurations) {
       a->info().flags = kInO;
       b->info().flags = kInO;
       RecountIncidentO(dt);
-      EXPECT_FALSE(IsRegularVertex(dt, v, kEpoch));
+      EXPECT_FALSE(IsRegularVertex(dt, v, kEpoch, &scratch));
       return;
     }
   }
