@@ -251,7 +251,7 @@ TEST_F(FaultInjectionTest, SigkillDuringSnapshotWritesNeverBreaksTheLatestSnapsh
           continue;
         }
         while (!stop.load() && client.Send("?SNAPSHOT;\n") && !client.Line().empty()) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
         }
       }
     });
