@@ -269,6 +269,9 @@ class Carver::Impl {
   // (CarverOptions::retire_removal_spread).
   void RemoveRetiredVertices(const std::vector<Vertex>& candidates,
                              const std::vector<std::uint64_t>& bucket_keys);
+  // Removes `removable` from the triangulation, block by block.
+  void RemoveInBlocks(const std::vector<Vertex>& removable, const std::vector<Cell>& destroyed,
+                      std::uint32_t removed_mark);
   void DeleteFarCameras(bool everything);
   void BucketAdd(Vertex v);
   std::uint64_t BucketKeyOf(const Point& p) const;

@@ -11,6 +11,8 @@
 // cells are frozen by then, so no later live mesh contains or contradicts it.
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <unordered_map>
 
 #include "core/carving/carver_impl_internal.h"
 
@@ -112,6 +114,59 @@ void Carver::Impl::DeleteFarCameras(bool everything) {
   }
 }
 
+// Removing a connected block of vertices one at a time triangulates the
+// shrinking hole again at every step. CGAL's remove_cluster fills the
+// block's hole once, from a Delaunay triangulation of the whole hole
+// boundary, which pays for blocks of about 16 vertices and more
+// (docs/CARVING.md, "Session 8: retired vertices removed by blocks"). A block
+// is a set of `removable` vertices joined through `destroyed` cells (the
+// stars of all of them; `removed_mark` in their visit stamps); blocks go in
+// the order of their first vertex in `removable`.
+void Carver::Impl::RemoveInBlocks(const std::vector<Vertex>& removable,
+                                  const std::vector<Cell>& destroyed, std::uint32_t removed_mark) {
+  constexpr std::size_t kMinBlockForCluster = 16;
+  std::unordered_map<Vertex, std::uint32_t> index;
+  for (std::uint32_t k = 0; k < removable.size(); ++k) index.emplace(removable[k], k);
+  // Union-find whose root is the smallest index of its block.
+  std::vector<std::uint32_t> parent(removable.size());
+  std::iota(parent.begin(), parent.end(), 0U);
+  auto root = [&](std::uint32_t k) {
+    while (parent[k] != k) k = parent[k] = parent[parent[k]];
+    return k;
+  };
+  for (const Cell& c : destroyed) {
+    std::uint32_t first = carving_internal::kNoSlot;
+    for (int i = 0; i < 4; ++i) {
+      const Vertex w = c->vertex(i);
+      if (w->info().visit != removed_mark) continue;
+      const std::uint32_t r = root(index.at(w));
+      if (first == carving_internal::kNoSlot) {
+        first = r;
+      } else if (r != first) {
+        parent[std::max(r, first)] = std::min(r, first);
+        first = std::min(r, first);
+      }
+    }
+  }
+  std::vector<std::uint32_t> order(removable.size());
+  std::iota(order.begin(), order.end(), 0U);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return root(a) < root(b); });
+  std::vector<Vertex> block;
+  for (std::size_t begin = 0; begin < order.size();) {
+    std::size_t end = begin + 1;
+    while (end < order.size() && root(order[end]) == root(order[begin])) ++end;
+    if (end - begin < kMinBlockForCluster) {
+      for (std::size_t k = begin; k < end; ++k) dt_.remove(removable[order[k]]);
+    } else {
+      block.clear();
+      for (std::size_t k = begin; k < end; ++k) block.push_back(removable[order[k]]);
+      dt_.remove_cluster(block.begin(), block.end());
+    }
+    begin = end;
+  }
+}
+
 void Carver::Impl::RemoveRetiredVertices(const std::vector<Vertex>& candidates,
                                          const std::vector<std::uint64_t>& bucket_keys) {
   std::vector<Cell> around;  // all_retired leaves v's star here
@@ -170,30 +225,49 @@ void Carver::Impl::RemoveRetiredVertices(const std::vector<Vertex>& candidates,
   // The fillers' vertices are vertices of `destroyed` cells (the stars of
   // the removed vertices, taken before any removal).
   InvalidateCellCounts(destroyed);
-  std::vector<Cell> fresh;
   for (const Vertex& v : removable) {
     if (v->info().kind == VertexKind::kPoint) {
       FreePoint(v->info().slot);
     } else {
       steiner_keys_.erase(v->info().key);
     }
-    // The cells around v go; the filler cells replacing them are not in O.
-    around.clear();
-    dt_.incident_cells(v, std::back_inserter(around));
-    for (const Cell& c : around) {
-      if (!InO(c)) continue;
-      for (int i = 0; i < 4; ++i) --c->vertex(i)->info().o_cells;
+  }
+  // The destroyed cells go, and the filler cells replacing them are not in
+  // O. The fillers' vertices are the vertices of destroyed cells that stay
+  // (the hole's boundary), listed in the order first met.
+  const std::uint32_t removed_mark = NewStamp();
+  for (const Vertex& v : removable) v->info().visit = removed_mark;
+  const std::uint32_t boundary_mark = NewStamp();
+  const std::uint32_t seen = NewStamp();
+  std::vector<Vertex> hole_boundary;
+  for (const Cell& c : destroyed) {
+    if (c->info().stamp == seen) continue;
+    c->info().stamp = seen;
+    const bool in_o = InO(c);
+    for (int i = 0; i < 4; ++i) {
+      const Vertex w = c->vertex(i);
+      if (in_o) --w->info().o_cells;
+      if (dt_.is_infinite(w) || w->info().visit == removed_mark ||
+          w->info().visit == boundary_mark) {
+        continue;
+      }
+      w->info().visit = boundary_mark;
+      hole_boundary.push_back(w);
     }
-    fresh.clear();
-    dt_.remove_and_give_new_cells(v, std::back_inserter(fresh));
-    for (const Cell& c : fresh) {
-      c->info() = carving_internal::CellInfo();
+  }
+  RemoveInBlocks(removable, destroyed, removed_mark);
+  stats_.vertices_removed += removable.size();
+  // The fillers are the cells CGAL created, with a default info (id 0).
+  for (const Vertex& w : hole_boundary) {
+    around.clear();
+    dt_.incident_cells(w, std::back_inserter(around));
+    for (const Cell& c : around) {
+      if (c->info().id != 0) continue;
       c->info().id = next_cell_id_++;
       // Retired too when infinite: a facet already emitted between a
       // retired cell and a locked O cell may now face this cell.
       c->info().flags = kRetired;
     }
-    ++stats_.vertices_removed;
   }
   ++epoch_;
   RetraceAround(affected);
