@@ -148,14 +148,16 @@ void Carver::Impl::RemoveInBlocks(const std::vector<Vertex>& removable,
       }
     }
   }
+  std::vector<std::uint32_t> block_of(removable.size());
+  for (std::uint32_t k = 0; k < block_of.size(); ++k) block_of[k] = root(k);
   std::vector<std::uint32_t> order(removable.size());
   std::iota(order.begin(), order.end(), 0U);
   std::stable_sort(order.begin(), order.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return root(a) < root(b); });
+                   [&](std::uint32_t a, std::uint32_t b) { return block_of[a] < block_of[b]; });
   std::vector<Vertex> block;
   for (std::size_t begin = 0; begin < order.size();) {
     std::size_t end = begin + 1;
-    while (end < order.size() && root(order[end]) == root(order[begin])) ++end;
+    while (end < order.size() && block_of[order[end]] == block_of[order[begin]]) ++end;
     if (end - begin < kMinBlockForCluster) {
       for (std::size_t k = begin; k < end; ++k) dt_.remove(removable[order[k]]);
     } else {
@@ -233,8 +235,8 @@ void Carver::Impl::RemoveRetiredVertices(const std::vector<Vertex>& candidates,
     }
   }
   // The destroyed cells go, and the filler cells replacing them are not in
-  // O. The fillers' vertices are the vertices of destroyed cells that stay
-  // (the hole's boundary), listed in the order first met.
+  // O. The vertices of destroyed cells that stay (the hole's boundary) are
+  // listed in the order first met: every filler has one of them.
   const std::uint32_t removed_mark = NewStamp();
   for (const Vertex& v : removable) v->info().visit = removed_mark;
   const std::uint32_t boundary_mark = NewStamp();
