@@ -1,5 +1,6 @@
 // edgecarve-eval: compares a mesh with the ground truth of the drive it was
 // built from. See docs/EVALUATION.md.
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <exception>
@@ -14,6 +15,7 @@
 #include "core/mesh/ply.h"
 #include "drivers/replay/kitti_raw.h"
 #include "tools/eval/artifacts.h"
+#include "tools/eval/free_space.h"
 #include "tools/eval/ground_truth.h"
 #include "tools/eval/metrics.h"
 #include "tools/eval/outputs.h"
@@ -60,6 +62,20 @@ surface of a generated drive).
   --color-max M        error shown as the top colour (default 2 x threshold)
   --pixel M            metres per pixel of the top-down map (default 0.1)
 
+Free space (docs/EVALUATION.md, "Free space"):
+  --no-free-space      skip the free-space tests
+  --free-space-tau M   agree band around a return, metres (default 0.5)
+  --ray-stride K       use every K-th in-view return of each scan (default 1: all)
+  --body-box X0 X1 Y0 Y1 Z0 Z1
+                       vehicle body box in camera-0 metres (x right, y down,
+                       z forward; default -0.9 0.9 0 H-0.25 -3 1 with H the
+                       camera height above the road estimated from the scans)
+  --corridor-frames A:B  frames of the corridor sweep (default: the used frames
+                       but the first 5)
+  --gt-pixel-step K    exact-surface rays on every K-th pixel (default 4)
+  --blocked-view-frame K  also draw frame K's returns by class (needs --out-dir;
+                       may be repeated)
+
 Exit status: 0 evaluated, 1 the mesh cannot be compared (empty, another frame
 convention, no overlap, almost nothing in view) or an input is unreadable, 2 usage error.
 )";
@@ -82,6 +98,11 @@ struct Arguments {
   std::optional<std::size_t> view_frame;
   std::optional<double> color_max_m;
   double metres_per_pixel = 0.1;
+  bool no_free_space = false;
+  FreeSpaceOptions free_space_options;
+  std::optional<BodyBox> body_box;
+  std::optional<FrameRange> corridor_frames;
+  std::vector<std::size_t> blocked_view_frames;
 };
 
 template <typename T>
@@ -105,6 +126,23 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
     }
     if (flag == "--reverse-all") {
       args->reverse_all = true;
+      continue;
+    }
+    if (flag == "--no-free-space") {
+      args->no_free_space = true;
+      continue;
+    }
+    if (flag == "--body-box") {
+      if (i + 6 >= argc) return "--body-box needs six numbers";
+      BodyBox box;
+      double* fields[6] = {&box.x_min, &box.x_max, &box.y_min, &box.y_max, &box.z_min, &box.z_max};
+      for (double* field : fields) {
+        const std::string_view value = argv[++i];
+        if (!ParseValue(value, field))
+          return "bad value '" + std::string(value) + "' for --body-box";
+      }
+      if (std::string reason = box.Check(); !reason.empty()) return reason;
+      args->body_box = box;
       continue;
     }
     if (i + 1 >= argc) return "missing value after " + std::string(flag);
@@ -137,6 +175,7 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
       ok = ParseValue(value, &args->eval_options.num_threads);
       args->gt_options.num_threads = args->eval_options.num_threads;
       args->artifact_options.num_threads = args->eval_options.num_threads;
+      args->free_space_options.num_threads = args->eval_options.num_threads;
     } else if (flag == "--artifact-margin") {
       ok = ParseValue(value, &args->artifact_options.free_space_margin_m);
     } else if (flag == "--artifact-min-area") {
@@ -157,6 +196,19 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
       double m = 0.0;
       ok = ParseValue(value, &m) && m > 0.0;
       args->color_max_m = m;
+    } else if (flag == "--free-space-tau") {
+      ok = ParseValue(value, &args->free_space_options.tau_m);
+    } else if (flag == "--ray-stride") {
+      ok = ParseValue(value, &args->free_space_options.ray_stride);
+    } else if (flag == "--gt-pixel-step") {
+      ok = ParseValue(value, &args->free_space_options.gt_pixel_step);
+    } else if (flag == "--corridor-frames") {
+      args->corridor_frames = ParseFrameRange(value);
+      ok = args->corridor_frames.has_value();
+    } else if (flag == "--blocked-view-frame") {
+      std::size_t k = 0;
+      ok = ParseValue(value, &k);
+      args->blocked_view_frames.push_back(k);
     } else if (flag == "--pixel") {
       ok = ParseValue(value, &args->metres_per_pixel) && args->metres_per_pixel > 0.0;
     } else {
@@ -169,12 +221,104 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
   if (std::string reason = args->gt_options.Check(); !reason.empty()) return reason;
   if (std::string reason = args->eval_options.Check(); !reason.empty()) return reason;
   if (std::string reason = args->artifact_options.Check(); !reason.empty()) return reason;
+  args->free_space_options.max_range_m = args->gt_options.max_range_m;
+  if (std::string reason = args->free_space_options.Check(); !reason.empty()) return reason;
+  if (!args->blocked_view_frames.empty() && args->out_dir.empty()) {
+    return "--blocked-view-frame needs --out-dir";
+  }
   if (!args->out_dir.empty()) {
     if (args->error_cloud.empty()) args->error_cloud = args->out_dir / "error_cloud.ply";
     if (args->top_down.empty()) args->top_down = args->out_dir / "error_topdown.png";
     if (args->view.empty()) args->view = args->out_dir / "view.png";
   }
   return "";
+}
+
+// The free-space tests (docs/EVALUATION.md, "Free space") and their pictures.
+FreeSpaceReport RunFreeSpace(const Arguments& args, const KittiRawDrive& drive,
+                             const TriangleMesh& mesh, const GroundTruth& gt,
+                             const TriangleMesh* gt_mesh, std::vector<std::string>* notes) {
+  const TimestampNs start = MonotonicNowNs();
+  const FreeSpaceOptions& options = args.free_space_options;
+  FreeSpaceReport report;
+  report.tau_m = options.tau_m;
+  report.ray_stride = options.ray_stride;
+  report.gt_pixel_step = options.gt_pixel_step;
+  const MeshRayCaster caster(mesh);
+  // edgecarve-sim --no-lidar writes no scans; the exact surface still works.
+  const bool has_scans = fs::exists(drive.VelodynePath(gt.views.front().frame));
+  std::optional<LaserRayTests> laser;
+  if (has_scans) {
+    laser = LaserFreeSpace(
+        gt.views, gt.intrinsics,
+        [&](std::size_t i) { return DriveLaserScan(drive, gt.views[i].frame); }, caster, options);
+    report.laser = laser->laser;
+    report.camera = laser->camera;
+  } else {
+    notes->push_back("no Velodyne scans: laser and camera free-space tests skipped");
+  }
+
+  const std::size_t first = gt.views.front().frame;
+  const std::size_t last = gt.views.back().frame + 1;
+  FrameRange sweep = args.corridor_frames.value_or(FrameRange{first + 5, last});
+  if (sweep.first < sweep.last.value_or(drive.NumFrames())) {
+    const std::vector<CameraView> views = ViewsOf(drive, sweep);
+    BodyBox box;
+    if (args.body_box) {
+      box = *args.body_box;
+      report.camera_height_source = "body_box";
+    } else {
+      std::optional<double> height;
+      if (has_scans) {
+        height = EstimateCameraHeight(
+            views, [&](std::size_t i) { return DriveLaserScan(drive, views[i].frame); });
+      }
+      report.camera_height_m = height.value_or(options.default_camera_height_m);
+      report.camera_height_source = height ? "velodyne" : "default";
+      box = BodyBox::ForCameraHeight(report.camera_height_m);
+    }
+    std::vector<Rigid3d> poses;
+    for (const CameraView& view : views) poses.push_back(view.world_from_camera);
+    report.corridor = DrivenCorridor(mesh, poses, box, options.corridor_cell_m2);
+    report.corridor->first_frame = views.front().frame;
+    report.corridor->last_frame = views.back().frame + 1;
+  } else {
+    notes->push_back(
+        "driven corridor skipped: no frame left after the first 5 (--corridor-frames)");
+  }
+
+  if (gt_mesh != nullptr) {
+    report.gt_surface = SurfaceFreeSpace(*gt_mesh, gt.intrinsics, gt.views, caster, options);
+  }
+
+  if (laser && !args.out_dir.empty()) {
+    std::vector<std::size_t> frames = args.blocked_view_frames;
+    if (!laser->laser.worst.empty()) {
+      frames.push_back(laser->laser.per_frame[laser->laser.worst.front()].frame);
+    }
+    frames.push_back(gt.views[gt.views.size() / 2].frame);
+    std::sort(frames.begin(), frames.end());
+    frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+    for (const std::size_t frame : frames) {
+      GrayImage image;
+      try {
+        image = drive.LoadImage(frame);
+      } catch (const InputError& error) {
+        notes->push_back(std::string("free-space view without camera image: ") + error.what());
+      }
+      char name[64];
+      std::snprintf(name, sizeof(name), "free_space_frame_%04zu.png", frame);
+      const fs::path path = args.out_dir / name;
+      WriteFreeSpaceView(*laser, frame - first, gt.intrinsics, image.empty() ? nullptr : &image,
+                         path);
+      report.pictures.push_back(path.string());
+    }
+    const fs::path top = args.out_dir / "free_space_topdown.png";
+    WriteBlockedTopDown(mesh, *laser, gt.views, gt.max_range_m, args.metres_per_pixel, top);
+    report.pictures.push_back(top.string());
+  }
+  report.seconds = NanosToSeconds(MonotonicNowNs() - start);
+  return report;
 }
 
 int Run(const Arguments& args) {
@@ -273,11 +417,23 @@ int Run(const Arguments& args) {
     WriteShadedView(mesh, drive.Intrinsics(), drive.WorldFromCamera(k).inverse(),
                     image.empty() ? nullptr : &image, args.view);
   }
+  std::optional<FreeSpaceReport> free_space;
+  if (!args.no_free_space) {
+    for (const std::size_t k : args.blocked_view_frames) {
+      if (k < info.first_frame || k >= info.last_frame) {
+        std::cerr << "edgecarve-eval: --blocked-view-frame " << k << " is not among the frames "
+                  << info.first_frame << ":" << info.last_frame << "\n";
+        return kExitUsage;
+      }
+    }
+    free_space = RunFreeSpace(args, drive, mesh, gt, gt_mesh ? &*gt_mesh : nullptr, &info.notes);
+  }
   info.seconds = NanosToSeconds(MonotonicNowNs() - start);
+  const FreeSpaceReport* free_space_report = free_space ? &*free_space : nullptr;
   if (args.json) {
-    std::cout << JsonLine(info, gt, result) << std::endl;
+    std::cout << JsonLine(info, gt, result, free_space_report) << std::endl;
   } else {
-    std::cout << SummaryText(info, gt, result);
+    std::cout << SummaryText(info, gt, result, free_space_report);
   }
   return 0;
 }

@@ -44,9 +44,103 @@ const cv::Mat& TurboTable() {
   return table;
 }
 
+nlohmann::json CountsJson(const ClassCounts& c) {
+  return {{"rays", c.rays()},          {"blocked", c.BlockedShare()}, {"agree", c.AgreeShare()},
+          {"beyond", c.BeyondShare()}, {"blocked_rays", c.blocked},   {"agree_rays", c.agree},
+          {"beyond_rays", c.beyond}};
+}
+
+nlohmann::json RayTestJson(const RayTestReport& r) {
+  nlohmann::json json = CountsJson(r.overall);
+  nlohmann::json bands = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.bands.size(); ++i) {
+    nlohmann::json band = CountsJson(r.bands[i]);
+    // The last band also holds the few returns beyond its upper edge.
+    band["min_m"] = r.band_edges_m[i];
+    band["max_m"] = r.band_edges_m[i + 1];
+    bands.push_back(band);
+  }
+  json["bands"] = bands;
+  nlohmann::json per_frame = nlohmann::json::array();
+  for (const FrameCounts& f : r.per_frame) {
+    per_frame.push_back({{"frame", f.frame},
+                         {"rays", f.counts.rays()},
+                         {"blocked", f.counts.BlockedShare()},
+                         {"agree", f.counts.AgreeShare()},
+                         {"beyond", f.counts.BeyondShare()}});
+  }
+  json["per_frame"] = per_frame;
+  nlohmann::json worst = nlohmann::json::array();
+  for (const std::size_t i : r.worst) {
+    worst.push_back({{"frame", r.per_frame[i].frame},
+                     {"rays", r.per_frame[i].counts.rays()},
+                     {"blocked", r.per_frame[i].counts.BlockedShare()}});
+  }
+  json["worst"] = worst;
+  return json;
+}
+
+nlohmann::json FreeSpaceJson(const FreeSpaceReport& f) {
+  nlohmann::json json = {
+      {"tau_m", f.tau_m},
+      {"ray_stride", f.ray_stride},
+      {"laser", f.laser ? RayTestJson(*f.laser) : nlohmann::json()},
+      {"camera", f.camera ? RayTestJson(*f.camera) : nlohmann::json()},
+      {"gt_surface", f.gt_surface ? RayTestJson(*f.gt_surface) : nlohmann::json()},
+      {"pictures", f.pictures},
+      {"seconds", f.seconds},
+  };
+  if (f.gt_surface) json["gt_surface"]["pixel_step"] = f.gt_pixel_step;
+  if (f.corridor) {
+    const CorridorReport& c = *f.corridor;
+    json["corridor"] = {{"area_m2", c.area_m2},
+                        {"triangles", c.triangles},
+                        {"frames",
+                         {{"first", c.first_frame},
+                          {"last", c.last_frame},
+                          {"count", c.last_frame - c.first_frame}}},
+                        {"body_box_m", c.box.AsArray()},
+                        {"camera_height_m", f.camera_height_source == "body_box"
+                                                ? nlohmann::json()
+                                                : nlohmann::json(f.camera_height_m)},
+                        {"camera_height_source", f.camera_height_source}};
+  } else {
+    json["corridor"] = nullptr;
+  }
+  return json;
+}
+
+std::string Percent(double share) {
+  std::ostringstream out;
+  out.precision(1);
+  out << std::fixed << 100.0 * share << " %";
+  return out.str();
+}
+
+std::string RayTestText(const char* name, const RayTestReport& r) {
+  std::ostringstream out;
+  out << "  " << name << r.overall.rays() << " rays: blocked " << Percent(r.overall.BlockedShare())
+      << ", agree " << Percent(r.overall.AgreeShare()) << ", beyond "
+      << Percent(r.overall.BeyondShare()) << "\n";
+  out << "               blocked by depth:";
+  for (std::size_t i = 0; i < r.bands.size(); ++i) {
+    out << (i == 0 ? " " : ", ") << r.band_edges_m[i] << "-";
+    if (i + 1 < r.bands.size()) out << r.band_edges_m[i + 1];
+    out << " m " << Percent(r.bands[i].BlockedShare()) << " (" << r.bands[i].rays() << ")";
+  }
+  out << "\n               worst frames:";
+  for (const std::size_t i : r.worst) {
+    out << " " << r.per_frame[i].frame << " (" << Percent(r.per_frame[i].counts.BlockedShare())
+        << ")";
+  }
+  out << "\n";
+  return out.str();
+}
+
 }  // namespace
 
-std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalResult& r) {
+std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalResult& r,
+                        const FreeSpaceReport* free_space) {
   std::ostringstream out;
   out.precision(3);
   out << std::fixed;
@@ -71,12 +165,35 @@ std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalRe
         << r.artifacts->artifacts_on_path << " on the camera path), "
         << r.artifacts->free_space_area_m2 << " m^2 of mesh in observed free space\n";
   }
+  if (free_space != nullptr) {
+    const FreeSpaceReport& f = *free_space;
+    out << "  free space   tau " << f.tau_m << " m";
+    if (f.ray_stride > 1) out << ", every " << f.ray_stride << "th return";
+    out << "\n";
+    if (f.laser) out << RayTestText("laser rays   ", *f.laser);
+    if (f.camera) out << RayTestText("camera rays  ", *f.camera);
+    if (f.gt_surface) out << RayTestText("exact-surface rays ", *f.gt_surface);
+    if (f.corridor) {
+      const CorridorReport& c = *f.corridor;
+      out << "  corridor     " << c.area_m2 << " m^2 of mesh, " << c.triangles
+          << " triangles, in the body box swept over frames " << c.first_frame << ":"
+          << c.last_frame;
+      if (f.camera_height_source != "body_box") {
+        out << " (camera " << f.camera_height_m << " m above the road, from "
+            << f.camera_height_source << ")";
+      }
+      out << "\n";
+    }
+    for (const std::string& picture : f.pictures) out << "  picture      " << picture << "\n";
+    out << "  free space   " << f.seconds << " s\n";
+  }
   for (const std::string& note : info.notes) out << "  note         " << note << "\n";
   out << "  time         " << info.seconds << " s\n";
   return out.str();
 }
 
-std::string JsonLine(const RunInfo& info, const GroundTruth& gt, const EvalResult& r) {
+std::string JsonLine(const RunInfo& info, const GroundTruth& gt, const EvalResult& r,
+                     const FreeSpaceReport* free_space) {
   const TopologyReport& t = r.topology;
   nlohmann::json json = {
       {"class", "EVAL"},
@@ -122,6 +239,7 @@ std::string JsonLine(const RunInfo& info, const GroundTruth& gt, const EvalResul
                                          {"free_space_area_m2", r.artifacts->free_space_area_m2},
                                          {"areas_m2", r.artifacts->artifact_areas_m2}}
                         : nlohmann::json()},
+      {"free_space", free_space != nullptr ? FreeSpaceJson(*free_space) : nlohmann::json()},
       {"notes", info.notes},
       {"seconds", info.seconds},
   };

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/mesh/ply.h"
+#include "tools/eval/free_space.h"
 #include "tools/eval/ground_truth.h"
 #include "tools/eval/metrics.h"
 
@@ -28,9 +29,13 @@ struct RunInfo {
   std::vector<std::string> notes;
 };
 
-std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalResult& result);
+// With `free_space` given, its figures too (JSON key "free_space", null
+// without).
+std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalResult& result,
+                        const FreeSpaceReport* free_space = nullptr);
 // One line of JSON, no trailing newline.
-std::string JsonLine(const RunInfo& info, const GroundTruth& gt, const EvalResult& result);
+std::string JsonLine(const RunInfo& info, const GroundTruth& gt, const EvalResult& result,
+                     const FreeSpaceReport* free_space = nullptr);
 
 // Error colour: 0 m dark blue through green and yellow to red at
 // `color_max_m` and above (OpenCV's turbo map), as red, green, blue.
