@@ -279,7 +279,7 @@ FreeSpaceReport RunFreeSpace(const Arguments& args, const KittiRawDrive& drive,
     }
     std::vector<Rigid3d> poses;
     for (const CameraView& view : views) poses.push_back(view.world_from_camera);
-    report.corridor = DrivenCorridor(mesh, poses, box, options.corridor_cell_m2);
+    report.corridor = DrivenCorridor(mesh, poses, box);
     report.corridor->first_frame = views.front().frame;
     report.corridor->last_frame = views.back().frame + 1;
   } else {

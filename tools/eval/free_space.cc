@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -53,6 +54,7 @@ RayTestReport EmptyReport(const std::vector<CameraView>& views, const FreeSpaceO
   RayTestReport report;
   report.band_edges_m = options.band_edges_m;
   report.bands.resize(options.band_edges_m.size() - 1);
+  report.depth_bands.resize(options.band_edges_m.size() - 1);
   for (const CameraView& view : views) report.per_frame.push_back({view.frame, {}});
   return report;
 }
@@ -69,9 +71,10 @@ void RankWorst(RayTestReport* report, std::size_t count) {
   report->worst = std::move(order);
 }
 
-void Record(RayTestReport* report, std::size_t view, double range, RayClass c) {
+void Record(RayTestReport* report, std::size_t view, double range, double depth, RayClass c) {
   report->overall.Add(c);
   report->bands[BandOf(range, report->band_edges_m)].Add(c);
+  report->depth_bands[BandOf(depth, report->band_edges_m)].Add(c);
   report->per_frame[view].counts.Add(c);
 }
 
@@ -94,6 +97,97 @@ double Median(std::vector<double> values) {
   }
   return median;
 }
+
+// Convex planar polygon, corners in order (world frame).
+using Polygon = std::vector<Eigen::Vector3d>;
+
+double PolygonArea(const Polygon& polygon) {
+  Eigen::Vector3d twice = Eigen::Vector3d::Zero();
+  for (std::size_t i = 1; i + 1 < polygon.size(); ++i) {
+    twice += (polygon[i] - polygon[0]).cross(polygon[i + 1] - polygon[0]);
+  }
+  return 0.5 * twice.norm();
+}
+
+// Splits a convex polygon by the plane normal . x = offset into the part
+// with normal . x <= offset (inside) and the rest (outside); either may be
+// left empty.
+void SplitPolygon(const Polygon& polygon, const Eigen::Vector3d& normal, double offset,
+                  Polygon* inside, Polygon* outside) {
+  inside->clear();
+  outside->clear();
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& p = polygon[i];
+    const Eigen::Vector3d& q = polygon[(i + 1) % n];
+    const double dp = normal.dot(p) - offset;
+    const double dq = normal.dot(q) - offset;
+    if (dp <= 0.0) inside->push_back(p);
+    if (dp >= 0.0) outside->push_back(p);
+    if ((dp < 0.0 && dq > 0.0) || (dp > 0.0 && dq < 0.0)) {
+      const Eigen::Vector3d x = p + (dp / (dp - dq)) * (q - p);
+      inside->push_back(x);
+      outside->push_back(x);
+    }
+  }
+  if (inside->size() < 3) inside->clear();
+  if (outside->size() < 3) outside->clear();
+}
+
+// The body box at one pose, as six half-spaces normal . x <= offset in
+// the world frame.
+struct PlacedBox {
+  Rigid3d camera_from_world;
+  Eigen::AlignedBox3d world_bounds;
+  std::array<Eigen::Vector3d, 6> normals;
+  std::array<double, 6> offsets{};
+
+  static PlacedBox Place(const BodyBox& box, const Rigid3d& world_from_camera) {
+    PlacedBox placed;
+    placed.camera_from_world = world_from_camera.inverse();
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d c((corner & 1) ? box.x_max : box.x_min,
+                              (corner & 2) ? box.y_max : box.y_min,
+                              (corner & 4) ? box.z_max : box.z_min);
+      placed.world_bounds.extend(world_from_camera * c);
+    }
+    // Local axis a: row a of the rotation; local = R p + t.
+    const Eigen::Matrix3d r = placed.camera_from_world.linear();
+    const Eigen::Vector3d t = placed.camera_from_world.translation();
+    const double lower[3] = {box.x_min, box.y_min, box.z_min};
+    const double upper[3] = {box.x_max, box.y_max, box.z_max};
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::Vector3d row = r.row(axis).transpose();
+      placed.normals[2 * axis] = row;  // local <= upper
+      placed.offsets[2 * axis] = upper[axis] - t[axis];
+      placed.normals[2 * axis + 1] = -row;  // local >= lower
+      placed.offsets[2 * axis + 1] = t[axis] - lower[axis];
+    }
+    return placed;
+  }
+
+  // The part of a convex polygon inside the box (empty when none).
+  Polygon Clip(Polygon polygon) const {
+    Polygon inside;
+    Polygon outside;
+    for (int f = 0; f < 6 && !polygon.empty(); ++f) {
+      SplitPolygon(polygon, normals[f], offsets[f], &inside, &outside);
+      polygon.swap(inside);
+    }
+    return polygon;
+  }
+
+  // Appends the part of a convex polygon outside the box, as convex pieces.
+  void Subtract(Polygon polygon, std::vector<Polygon>* pieces) const {
+    Polygon inside;
+    Polygon outside;
+    for (int f = 0; f < 6 && !polygon.empty(); ++f) {
+      SplitPolygon(polygon, normals[f], offsets[f], &inside, &outside);
+      if (!outside.empty()) pieces->push_back(outside);
+      polygon.swap(inside);
+    }
+  }
+};
 
 }  // namespace
 
@@ -125,7 +219,6 @@ std::string FreeSpaceOptions::Check() const {
   }
   if (ray_stride < 1) return "ray_stride must be >= 1";
   if (gt_pixel_step < 1) return "gt_pixel_step must be >= 1";
-  if (!(corridor_cell_m2 > 0.0)) return "corridor_cell_m2 must be > 0";
   if (!(default_camera_height_m > 0.25)) return "default_camera_height_m must be > 0.25";
   if (num_threads < 1) return "num_threads must be >= 1";
   return "";
@@ -288,8 +381,9 @@ LaserRayTests LaserFreeSpace(const std::vector<CameraView>& views,
     for (std::size_t k = 0; k < kept.size(); ++k) {
       const Eigen::Vector3d& p = *kept[k];
       const LaserRay& ray = tests.rays[base + k];
-      Record(&tests.laser, i, (p - s.centre_in_world).norm(), ray.laser);
-      Record(&tests.camera, i, (p - camera_centre).norm(), ray.camera);
+      const double depth = (view.camera_from_world * p).z();
+      Record(&tests.laser, i, (p - s.centre_in_world).norm(), depth, ray.laser);
+      Record(&tests.camera, i, (p - camera_centre).norm(), depth, ray.camera);
     }
   }
   RankWorst(&tests.laser, options.worst_frames);
@@ -327,7 +421,8 @@ RayTestReport SurfaceFreeSpace(const TriangleMesh& surface, const PinholeIntrins
                                (targets[k] - centre).norm(), options.tau_m);
     });
     for (std::size_t k = 0; k < targets.size(); ++k) {
-      Record(&report, i, (targets[k] - centre).norm(), classes[k]);
+      Record(&report, i, (targets[k] - centre).norm(), (view.camera_from_world * targets[k]).z(),
+             classes[k]);
     }
   }
   RankWorst(&report, options.worst_frames);
@@ -335,28 +430,16 @@ RayTestReport SurfaceFreeSpace(const TriangleMesh& surface, const PinholeIntrins
 }
 
 CorridorReport DrivenCorridor(const TriangleMesh& mesh,
-                              const std::vector<Rigid3d>& world_from_cameras, const BodyBox& box,
-                              double cell_m2) {
+                              const std::vector<Rigid3d>& world_from_cameras, const BodyBox& box) {
   if (const std::string reason = box.Check(); !reason.empty()) {
     throw std::invalid_argument(reason);
   }
-  if (!(cell_m2 > 0.0)) throw std::invalid_argument("corridor cell must be > 0");
   CorridorReport report;
   report.box = box;
-  struct Placed {
-    Rigid3d camera_from_world;
-    Eigen::AlignedBox3d world_bounds;
-  };
-  std::vector<Placed> placed;
+  std::vector<PlacedBox> placed;
+  placed.reserve(world_from_cameras.size());
   for (const Rigid3d& world_from_camera : world_from_cameras) {
-    Placed p{world_from_camera.inverse(), {}};
-    for (int corner = 0; corner < 8; ++corner) {
-      const Eigen::Vector3d c((corner & 1) ? box.x_max : box.x_min,
-                              (corner & 2) ? box.y_max : box.y_min,
-                              (corner & 4) ? box.z_max : box.z_min);
-      p.world_bounds.extend(world_from_camera * c);
-    }
-    placed.push_back(p);
+    placed.push_back(PlacedBox::Place(box, world_from_camera));
   }
   const CGAL::Bbox_3 local(box.x_min, box.y_min, box.z_min, box.x_max, box.y_max, box.z_max);
   std::vector<std::size_t> touching;
@@ -364,56 +447,35 @@ CorridorReport DrivenCorridor(const TriangleMesh& mesh,
     const Eigen::Vector3d& a = mesh.vertices[tri[0]];
     const Eigen::Vector3d& b = mesh.vertices[tri[1]];
     const Eigen::Vector3d& c = mesh.vertices[tri[2]];
+    // A zero-area triangle adds no area and is not counted as touching.
+    if (CgalTriangle(ToCgal(a), ToCgal(b), ToCgal(c)).is_degenerate()) continue;
     Eigen::AlignedBox3d bounds(a);
     bounds.extend(b);
     bounds.extend(c);
-    // A zero-area triangle adds no area and is not counted as touching.
-    if (CgalTriangle(ToCgal(a), ToCgal(b), ToCgal(c)).is_degenerate()) continue;
     touching.clear();
-    bool whole = false;
     for (std::size_t k = 0; k < placed.size(); ++k) {
       if (!placed[k].world_bounds.intersects(bounds)) continue;
-      const Eigen::Vector3d la = placed[k].camera_from_world * a;
-      const Eigen::Vector3d lb = placed[k].camera_from_world * b;
-      const Eigen::Vector3d lc = placed[k].camera_from_world * c;
-      // Degenerate in world coordinates was excluded; a rigid motion in
-      // double precision may still flatten a sliver, which then cannot touch.
-      const CgalTriangle local_triangle(ToCgal(la), ToCgal(lb), ToCgal(lc));
-      if (local_triangle.is_degenerate()) continue;
-      if (!CGAL::do_intersect(local_triangle, local)) continue;
+      const Rigid3d& camera_from_world = placed[k].camera_from_world;
+      // Exact predicates on the corners in the box's frame. A rigid motion
+      // in double precision may flatten a sliver; it then cannot touch.
+      const CgalTriangle in_box(ToCgal(camera_from_world * a), ToCgal(camera_from_world * b),
+                                ToCgal(camera_from_world * c));
+      if (in_box.is_degenerate() || !CGAL::do_intersect(in_box, local)) continue;
       touching.push_back(k);
-      // A box is convex: all three corners inside means all of it.
-      if (box.Contains(la) && box.Contains(lb) && box.Contains(lc)) whole = true;
     }
     if (touching.empty()) continue;
     ++report.triangles;
-    const double area = 0.5 * (b - a).cross(c - a).norm();
-    if (whole) {
-      report.area_m2 += area;
-      continue;
-    }
-    // n x n equal sub-triangles of the barycentric grid, each inside the
-    // union when its centroid is inside some touching box.
-    const auto n = static_cast<int>(std::clamp(std::ceil(std::sqrt(area / cell_m2)), 1.0, 2048.0));
-    const double sub_area = area / (static_cast<double>(n) * n);
-    const Eigen::Vector3d ab = (b - a) / n;
-    const Eigen::Vector3d ac = (c - a) / n;
-    std::size_t inside = 0;
-    auto in_union = [&](const Eigen::Vector3d& p) {
-      for (const std::size_t k : touching) {
-        if (box.Contains(placed[k].camera_from_world * p)) return true;
+    // The union as disjoint convex pieces: the part of the triangle in box
+    // k_i minus boxes k_0 .. k_{i-1}.
+    for (std::size_t i = 0; i < touching.size(); ++i) {
+      std::vector<Polygon> pieces = {placed[touching[i]].Clip({a, b, c})};
+      for (std::size_t j = 0; j < i && !pieces.empty(); ++j) {
+        std::vector<Polygon> rest;
+        for (const Polygon& piece : pieces) placed[touching[j]].Subtract(piece, &rest);
+        pieces = std::move(rest);
       }
-      return false;
-    };
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; i + j < n; ++j) {
-        // "Up" sub-triangle (i, j), (i + 1, j), (i, j + 1).
-        if (in_union(a + (i + 1.0 / 3.0) * ab + (j + 1.0 / 3.0) * ac)) ++inside;
-        // "Down" sub-triangle (i + 1, j), (i, j + 1), (i + 1, j + 1).
-        if (i + j + 2 <= n && in_union(a + (i + 2.0 / 3.0) * ab + (j + 2.0 / 3.0) * ac)) ++inside;
-      }
+      for (const Polygon& piece : pieces) report.area_m2 += PolygonArea(piece);
     }
-    report.area_m2 += sub_area * static_cast<double>(inside);
   }
   return report;
 }

@@ -67,9 +67,6 @@ struct FreeSpaceOptions {
   std::size_t ray_stride = 1;    // every k-th return of each scan (1 = every return)
   std::size_t worst_frames = 5;  // frames listed as worst (highest blocked share)
   int gt_pixel_step = 4;         // exact-surface rays on every k-th pixel in u and v
-  // Corridor area: triangles crossing a box boundary are split into equal
-  // sub-triangles of at most this area, each counted by its centroid, m^2.
-  double corridor_cell_m2 = 1e-4;
   // Default camera height above the road when the data give none (KITTI's
   // rig and edgecarve-sim's default), metres.
   double default_camera_height_m = 1.65;
@@ -136,7 +133,10 @@ struct FrameCounts {
 struct RayTestReport {
   ClassCounts overall;
   std::vector<double> band_edges_m;  // bands[i] is [edges[i], edges[i+1])
-  std::vector<ClassCounts> bands;
+  std::vector<ClassCounts> bands;    // by range from the ray's origin
+  // The same edges over the return's depth along camera 0's optical axis
+  // (z in the camera frame), the other common reading of "depth".
+  std::vector<ClassCounts> depth_bands;
   std::vector<FrameCounts> per_frame;  // every used frame, in order
   // Indices into per_frame of the frames with the highest blocked share
   // (frames without rays left out; ties by frame order).
@@ -192,12 +192,13 @@ struct CorridorReport {
 };
 
 // The mesh inside the union of `box` placed at each camera pose (one per
-// frame of the sweep). Triangles entirely inside one box count whole; the
-// others are split into sub-triangles of at most cell_m2 counted by their
-// centroids, so overlapping boxes never count an area twice.
+// frame of the sweep), by exact clipping: each triangle touching boxes
+// k_0 < k_1 < ... is clipped to box k_i minus boxes k_0 .. k_{i-1} (convex
+// pieces, planes in double precision), so overlapping boxes never count an
+// area twice. "Touching" is an exact triangle-box test (CGAL) in the box's
+// frame, closed boxes.
 CorridorReport DrivenCorridor(const TriangleMesh& mesh,
-                              const std::vector<Rigid3d>& world_from_cameras, const BodyBox& box,
-                              double cell_m2);
+                              const std::vector<Rigid3d>& world_from_cameras, const BodyBox& box);
 
 // Height of camera 0 above the road from the laser returns on the road just
 // ahead (camera frame |x| < 1 m, 4 m < z < 8 m, more than 0.8 m below the

@@ -50,17 +50,22 @@ nlohmann::json CountsJson(const ClassCounts& c) {
           {"beyond_rays", c.beyond}};
 }
 
-nlohmann::json RayTestJson(const RayTestReport& r) {
-  nlohmann::json json = CountsJson(r.overall);
+nlohmann::json BandsJson(const std::vector<ClassCounts>& counts, const std::vector<double>& edges) {
   nlohmann::json bands = nlohmann::json::array();
-  for (std::size_t i = 0; i < r.bands.size(); ++i) {
-    nlohmann::json band = CountsJson(r.bands[i]);
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    nlohmann::json band = CountsJson(counts[i]);
     // The last band also holds the few returns beyond its upper edge.
-    band["min_m"] = r.band_edges_m[i];
-    band["max_m"] = r.band_edges_m[i + 1];
+    band["min_m"] = edges[i];
+    band["max_m"] = edges[i + 1];
     bands.push_back(band);
   }
-  json["bands"] = bands;
+  return bands;
+}
+
+nlohmann::json RayTestJson(const RayTestReport& r) {
+  nlohmann::json json = CountsJson(r.overall);
+  json["bands"] = BandsJson(r.bands, r.band_edges_m);
+  json["depth_bands"] = BandsJson(r.depth_bands, r.band_edges_m);
   nlohmann::json per_frame = nlohmann::json::array();
   for (const FrameCounts& f : r.per_frame) {
     per_frame.push_back({{"frame", f.frame},
@@ -122,13 +127,17 @@ std::string RayTestText(const char* name, const RayTestReport& r) {
   out << "  " << name << r.overall.rays() << " rays: blocked " << Percent(r.overall.BlockedShare())
       << ", agree " << Percent(r.overall.AgreeShare()) << ", beyond "
       << Percent(r.overall.BeyondShare()) << "\n";
-  out << "               blocked by depth:";
-  for (std::size_t i = 0; i < r.bands.size(); ++i) {
-    out << (i == 0 ? " " : ", ") << r.band_edges_m[i] << "-";
-    if (i + 1 < r.bands.size()) out << r.band_edges_m[i + 1];
-    out << " m " << Percent(r.bands[i].BlockedShare()) << " (" << r.bands[i].rays() << ")";
-  }
-  out << "\n               worst frames:";
+  auto bands = [&](const char* what, const std::vector<ClassCounts>& counts) {
+    out << "               blocked by " << what << ":";
+    for (std::size_t i = 0; i < counts.size(); ++i) {
+      out << (i == 0 ? " " : ", ") << r.band_edges_m[i] << "-" << r.band_edges_m[i + 1] << " m "
+          << Percent(counts[i].BlockedShare()) << " (" << counts[i].rays() << ")";
+    }
+    out << "\n";
+  };
+  bands("range", r.bands);
+  bands("camera depth", r.depth_bands);
+  out << "               worst frames:";
   for (const std::size_t i : r.worst) {
     out << " " << r.per_frame[i].frame << " (" << Percent(r.per_frame[i].counts.BlockedShare())
         << ")";
