@@ -181,7 +181,7 @@ std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalRe
     out << "\n";
     if (f.laser) out << RayTestText("laser rays   ", *f.laser);
     if (f.camera) out << RayTestText("camera rays  ", *f.camera);
-    if (f.gt_surface) out << RayTestText("exact-surface rays ", *f.gt_surface);
+    if (f.gt_surface) out << RayTestText("gt surface   ", *f.gt_surface);
     if (f.corridor) {
       const CorridorReport& c = *f.corridor;
       out << "  corridor     " << c.area_m2 << " m^2 of mesh, " << c.triangles

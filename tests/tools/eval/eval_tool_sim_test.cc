@@ -66,6 +66,20 @@ TEST_F(EvalToolSim, ExactSurfaceScoresItselfPerfectly) {
   EXPECT_LT(json["mesh_to_gt"]["max_m"].get<double>(), 1e-4);
   EXPECT_DOUBLE_EQ(json["fscore"].get<double>(), 1.0);
   EXPECT_EQ(json["artifacts"]["count"], 0);
+  // Free space: the camera rays to the exact surface end on it.
+  const nlohmann::json& fs = json["free_space"];
+  ASSERT_TRUE(fs["gt_surface"].is_object()) << fs.dump();
+  EXPECT_GT(fs["gt_surface"]["rays"].get<int>(), 100000);
+  EXPECT_EQ(fs["gt_surface"]["pixel_step"], 4);
+  EXPECT_EQ(fs["gt_surface"]["blocked_rays"], 0);
+  EXPECT_EQ(fs["gt_surface"]["beyond_rays"], 0);
+  EXPECT_EQ(fs["gt_surface"]["per_frame"].size(), 12U);
+  // Nothing of the scene lies in the driven corridor.
+  EXPECT_EQ(fs["corridor"]["area_m2"].get<double>(), 0.0);
+  EXPECT_EQ(fs["corridor"]["triangles"], 0);
+  EXPECT_EQ(fs["corridor"]["frames"]["first"], 5);
+  // The generator puts camera 0 1.65 m above the road.
+  EXPECT_NEAR(fs["corridor"]["camera_height_m"].get<double>(), 1.65, 0.01);
 }
 
 TEST_F(EvalToolSim, SimulatedVelodyneLiesOnTheExactSurface) {
@@ -82,6 +96,16 @@ TEST_F(EvalToolSim, SimulatedVelodyneLiesOnTheExactSurface) {
   EXPECT_LT(json["mesh_samples_reverse"].get<int>(), json["mesh_samples_in_view"].get<int>());
   EXPECT_GT(json["precision"].get<double>(), 0.9);
   EXPECT_LT(json["mesh_to_gt"]["median_m"].get<double>(), 0.1);
+  // The laser's own rays run through free space to the surface; from the
+  // camera, 0.3 m away, a few of those returns are hidden (measured: 1.5 %
+  // of the camera rays blocked, 0 of the laser rays).
+  const nlohmann::json& fs = json["free_space"];
+  ASSERT_TRUE(fs["laser"].is_object()) << fs.dump();
+  EXPECT_GT(fs["laser"]["rays"].get<int>(), 50000);
+  EXPECT_LT(fs["laser"]["blocked"].get<double>(), 0.001);
+  EXPECT_GT(fs["laser"]["agree"].get<double>(), 0.995);
+  EXPECT_LT(fs["camera"]["blocked"].get<double>(), 0.05);
+  EXPECT_TRUE(fs["gt_surface"].is_null());
 }
 
 TEST_F(EvalToolSim, RaisedSurfaceAndFloatingSheet) {
@@ -94,6 +118,15 @@ TEST_F(EvalToolSim, RaisedSurfaceAndFloatingSheet) {
   EXPECT_LT(json["gt_to_mesh"]["max_m"].get<double>(), 0.3 + 1e-3);
   EXPECT_GT(json["gt_to_mesh"]["median_m"].get<double>(), 0.1);
   EXPECT_DOUBLE_EQ(json["recall"].get<double>(), 1.0);
+  // The road raised by 0.3 m is inside the body box (up to 0.25 m above the
+  // road), along the whole sweep; and the rays toward the road far ahead,
+  // at grazing angles, meet it metres before the true road.
+  const nlohmann::json& raised_fs = json["free_space"];
+  // Measured: 18.1 m^2 in the corridor, 42 % of the exact-surface rays
+  // and 59 % of the laser rays blocked.
+  EXPECT_GT(raised_fs["corridor"]["area_m2"].get<double>(), 10.0);
+  EXPECT_GT(raised_fs["gt_surface"]["blocked"].get<double>(), 0.2);
+  EXPECT_GT(raised_fs["laser"]["blocked"].get<double>(), 0.2);
 
   // A sheet across the road 6 m ahead of frame 2's camera.
   const KittiRawDrive drive = KittiRawDrive::Open(drive_);
@@ -110,6 +143,22 @@ TEST_F(EvalToolSim, RaisedSurfaceAndFloatingSheet) {
   EXPECT_EQ(artifact["artifacts"]["count"], 1);
   EXPECT_EQ(artifact["artifacts"]["on_camera_path"], 1);
   EXPECT_LT(artifact["precision"].get<double>(), 1.0);
+  // The sheet is in the corridor: of its band from the camera's height to
+  // 1 m below (y in [0, 1], 3 m wide) the boxes cover a bit more than their
+  // 1.8 m width as the heading turns (measured 1.834 m^2).
+  const nlohmann::json& fs = artifact["free_space"];
+  EXPECT_GT(fs["corridor"]["area_m2"].get<double>(), 1.75);
+  EXPECT_LT(fs["corridor"]["area_m2"].get<double>(), 2.0);
+  EXPECT_GT(fs["corridor"]["triangles"].get<int>(), 0);
+  // It hides the exact surface from the cameras that pass it: all of the
+  // view in frames 7 and 8, just before the car drives through it.
+  EXPECT_GT(fs["gt_surface"]["blocked_rays"].get<int>(), 10000);
+  EXPECT_GT(fs["laser"]["blocked_rays"].get<int>(), 10000);
+  ASSERT_FALSE(fs["gt_surface"]["worst"].empty());
+  EXPECT_DOUBLE_EQ(fs["gt_surface"]["worst"][0]["blocked"].get<double>(), 1.0);
+  const int worst = fs["gt_surface"]["worst"][0]["frame"].get<int>();
+  EXPECT_GE(worst, 6);
+  EXPECT_LE(worst, 9);
 }
 
 }  // namespace
