@@ -371,9 +371,13 @@ LaserRayTests LaserFreeSpace(const std::vector<CameraView>& views,
       ray.u = static_cast<float>(pixels[k].x());
       ray.v = static_cast<float>(pixels[k].y());
       const auto laser_hit = mesh.FirstHit(s.centre_in_world, p);
+      const double range = (p - s.centre_in_world).norm();
       ray.laser = ClassifyRay(laser_hit ? std::optional(laser_hit->distance_m) : std::nullopt,
-                              (p - s.centre_in_world).norm(), options.tau_m);
-      if (ray.laser == RayClass::kBlocked) ray.laser_hit = laser_hit->point.cast<float>();
+                              range, options.tau_m);
+      if (ray.laser == RayClass::kBlocked) {
+        ray.laser_hit = laser_hit->point.cast<float>();
+        ray.laser_short_m = static_cast<float>(range - laser_hit->distance_m);
+      }
       const auto camera_hit = mesh.FirstHit(camera_centre, p);
       ray.camera = ClassifyRay(camera_hit ? std::optional(camera_hit->distance_m) : std::nullopt,
                                (p - camera_centre).norm(), options.tau_m);

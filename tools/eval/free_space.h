@@ -157,6 +157,7 @@ struct LaserRay {
   RayClass laser = RayClass::kBeyond;
   RayClass camera = RayClass::kBeyond;
   Eigen::Vector3f laser_hit = Eigen::Vector3f::Zero();  // first hit of a blocked laser ray
+  float laser_short_m = 0.0F;  // how far before the return that hit is, metres
 };
 
 struct LaserRayTests {
@@ -231,8 +232,9 @@ void WriteFreeSpaceView(const LaserRayTests& tests, std::size_t view,
                         const std::filesystem::path& png_path);
 // Top-down (x east right, y north up) map: the mesh within reach of the
 // cameras in grey, the camera path in white, and the first hit points of
-// the blocked laser rays in red. Throws InputError when the PNG cannot be
-// written.
+// the blocked laser rays coloured by how far before their return they are
+// (turbo colour map, 0 to 10 m), with a colour bar. Throws InputError when
+// the PNG cannot be written.
 void WriteBlockedTopDown(const TriangleMesh& mesh, const LaserRayTests& tests,
                          const std::vector<CameraView>& views, double max_range_m,
                          double metres_per_pixel, const std::filesystem::path& png_path);
