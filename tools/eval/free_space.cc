@@ -11,8 +11,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
+#include <variant>
 
 #include "core/common/parallel.h"
 #include "tools/eval/render.h"
