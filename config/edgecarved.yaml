@@ -28,11 +28,7 @@ sources:
 budget:
   frame_budget_ms: 0            # 0 = the camera's frame period
 
-frontend:
-  estimation:
-    # The front-end's default, 0.16 m, keeps its point cloud within 0.5 m of
-    # the surface. The mesh gains from the farther, less certain points: the
-    # rays still carve the right free space and the surface reaches farther
-    # (KITTI sample: mean Velodyne-to-mesh distance 0.27 m instead of 0.57 m,
-    # mesh-to-Velodyne 0.51 m instead of 0.44 m; docs/CARVING.md).
-    max_position_sigma_m: 1.0
+# frontend: and carving: take every key of FrontendOptions and CarverOptions
+# (core/frontend/frontend_options.h, core/carving/carver_options.h); their
+# defaults are the measured best configuration, so none is set here
+# (docs/CARVING.md, "Free space", has the figures behind them).

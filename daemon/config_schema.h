@@ -341,6 +341,9 @@ void VisitOptions(V& v, CarverOptions& o) {
   v.Field("free_vote_threshold", o.free_vote_threshold);
   v.Field("require_traversal", o.require_traversal);
   v.Field("cone_stop_m", o.cone_stop_m);
+  v.Field("bridge_max_cells", o.bridge_max_cells);
+  v.Field("body_box_m", o.body_box_m);
+  v.Field("body_refresh_m", o.body_refresh_m);
   v.Field("steiner_step_m", o.steiner_step_m);
   v.Field("steiner_radius_m", o.steiner_radius_m);
   v.Field("max_ray_length_m", o.max_ray_length_m);

@@ -97,6 +97,8 @@ nlohmann::json DaemonImpl::Stats() const {
         {"points_total", c.points_total.load()},
         {"cells", c.cells.load()},
         {"live_triangles", c.live_triangles.load()},
+        {"cameras_outside_o", c.cameras_outside_o.load()},
+        {"updates_with_cameras_outside_o", c.updates_with_cameras_outside_o.load()},
         {"active_tracks", c.active_tracks.load()},
         {"retired_chunks", view->retired.size()},
         {"retired_pending_write", chunks_->PendingChunks()},
@@ -184,6 +186,8 @@ void DaemonImpl::PrintSummary(const std::optional<SnapshotEvent>& final_snapshot
                            << view->Triangles() << " (" << view->retired.size()
                            << " retired chunks), keyframes " << c.keyframes.load()
                            << ", budget overruns " << c.budget_overruns.load();
+  EC_LOG(kInfo, "summary") << "carving: " << c.updates_with_cameras_outside_o.load()
+                           << " updates left a live camera outside carved space";
   EC_LOG(kInfo, "summary") << "time " << wall << " s for " << sensor
                            << " s of sensor data, real-time factor "
                            << (wall > 0 ? sensor / wall : 0.0) << "x, mean frame "

@@ -31,6 +31,11 @@ struct MapCounts {
   std::uint64_t live_triangles = 0;  // live surface triangles
   std::uint64_t active_tracks = 0;   // front-end tracks
   std::uint64_t points_total = 0;    // points ever accepted by the front-end
+  // Live cameras whose centre is not in carved space after the last update,
+  // and how many updates so far ended with such a camera (both 0 when the
+  // carving invariant holds).
+  std::uint64_t cameras_outside_o = 0;
+  std::uint64_t updates_with_cameras_outside_o = 0;
 };
 
 class MapBuilder {

@@ -70,6 +70,11 @@ void EdgecarvePipeline::BackendLoop() {
       ++backend_failures_;
     } else {
       last_stats_ = stats;
+      if (stats.cameras_outside_o > 0) {
+        ++updates_with_cameras_outside_o_;
+        EC_LOG(kWarning, "core") << stats.cameras_outside_o
+                                 << " live camera(s) outside carved space after a back-end update";
+      }
       if (mesh) mesh_ = std::move(mesh);
     }
     work_done_.notify_all();
@@ -155,6 +160,8 @@ MapCounts EdgecarvePipeline::Counts() const {
     counts.points = last_stats_.vertices;
     counts.cells = last_stats_.cells;
     counts.live_triangles = mesh_->triangles.size();
+    counts.cameras_outside_o = last_stats_.cameras_outside_o;
+    counts.updates_with_cameras_outside_o = updates_with_cameras_outside_o_;
   }
   counts.active_tracks = static_cast<std::uint64_t>(frontend_.ActiveTracks());
   counts.points_total = static_cast<std::uint64_t>(frontend_.Totals().accepted);

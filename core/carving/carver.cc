@@ -66,6 +66,9 @@ void AddCounts(const CarverStats& s, CarverStats* t) {
   t->group_attempts += s.group_attempts;
   t->group_successes += s.group_successes;
   t->group_skipped += s.group_skipped;
+  t->bridged_changes += s.bridged_changes;
+  t->body_cells += s.body_cells;
+  t->bridge_cells += s.bridge_cells;
   t->cells_added_to_o += s.cells_added_to_o;
   t->cells_removed_from_o += s.cells_removed_from_o;
   t->cells_retired += s.cells_retired;
@@ -139,6 +142,7 @@ void Carver::Impl::AddCamera(const MapCamera& camera, std::vector<Candidate>* ca
   rec = CameraRecord();
   rec.id = camera.id;
   rec.center = Point(c.x(), c.y(), c.z());
+  rec.world_from_camera_rotation = camera.world_from_camera.rotation();
   rec.alive = true;
   camera_slots_[camera.id] = slot;
   update_cameras_.push_back(slot);
@@ -552,6 +556,7 @@ CarverStats Carver::Impl::Update(const MapUpdate& update) {
   }
 
   t = NowNs();
+  MarkBodyCells();
   if (dt_.dimension() == 3) Grow();
   stats_.grow_ns += NowNs() - t;
 
@@ -563,7 +568,22 @@ CarverStats Carver::Impl::Update(const MapUpdate& update) {
   AddCounts(stats_, &totals_);
   CarverStats out = stats_;
   FillState(&out);
+  out.cameras_outside_o = dt_.dimension() == 3 ? CountCamerasOutsideO() : 0;
   return out;
+}
+
+// A camera in the frozen band next to retired space (its cell locked) is
+// about to be deleted and no longer counts.
+std::uint64_t Carver::Impl::CountCamerasOutsideO() {
+  std::uint64_t n = 0;
+  for (CameraRecord& cam : cameras_) {
+    if (!cam.alive) continue;
+    const Cell c = CameraCell(cam, Cell());
+    if (c == Cell() || (!InO(c) && !(c->info().flags & (kLocked | kRetired)))) {
+      ++n;
+    }
+  }
+  return n;
 }
 
 void Carver::Impl::RetireAll() {
@@ -578,6 +598,9 @@ Carver::Carver(const CarverOptions& options, RetiredSurfaceSink* sink)
 Carver::~Carver() = default;
 CarverStats Carver::Update(const MapUpdate& update) { return impl_->Update(update); }
 void Carver::ExtractLiveMesh(TriangleMesh* mesh) const { impl_->ExtractLiveMesh(mesh); }
+void Carver::ExtractFreeSpaceBoundary(TriangleMesh* mesh) const {
+  impl_->ExtractFreeSpaceBoundary(mesh);
+}
 void Carver::RetireAll() { impl_->RetireAll(); }
 std::uint64_t Carver::CountCriticalArtifacts() const { return impl_->CountCriticalArtifacts(); }
 std::string Carver::CheckInvariants() const { return impl_->CheckInvariants(); }

@@ -78,6 +78,11 @@ struct CarverStats {
   // Of group_attempts: skipped because an earlier attempt at the same vertex
   // failed and nothing it depends on changed since (same outcome).
   std::uint64_t group_skipped = 0;
+  // Cells the single-cell test refused that joined (or left) O together
+  // with a few cells of their vertices' stars (CarverOptions::bridge_max_cells).
+  std::uint64_t bridged_changes = 0;
+  std::uint64_t bridge_cells = 0;  // the extra cells those changes moved
+  std::uint64_t body_cells = 0;    // cells newly found inside a vehicle body box
   std::uint64_t cells_added_to_o = 0;
   std::uint64_t cells_removed_from_o = 0;
   std::uint64_t cells_retired = 0;
@@ -92,6 +97,9 @@ struct CarverStats {
   std::uint64_t live_rays = 0;
   std::uint64_t pending_points = 0;             // deferred, waiting for a retry
   std::uint64_t vertices_awaiting_removal = 0;  // retired (retire_removal_spread)
+  // Live cameras whose centre's cell is not in O: each one is a camera
+  // enclosed by surface, so this is 0 after every update when all holds.
+  std::uint64_t cameras_outside_o = 0;
 };
 
 class Carver {
@@ -108,6 +116,10 @@ class Carver {
   // The live surface (not yet retired), oriented toward free space. Cost
   // proportional to the surface, not the triangulation.
   void ExtractLiveMesh(TriangleMesh* mesh) const;
+  // Diagnostic (O(triangulation)): the boundary of every cell that is in O
+  // or could join it by the vote rule, manifold or not: the surface O would
+  // have without the manifold constraint.
+  void ExtractFreeSpaceBoundary(TriangleMesh* mesh) const;
 
   // Freezes everything still live into the sink (end of a drive).
   void RetireAll();

@@ -163,4 +163,21 @@ void Carver::Impl::ExtractLiveMesh(TriangleMesh* mesh) const {
   BuildMesh(triangles, mesh);
 }
 
+void Carver::Impl::ExtractFreeSpaceBoundary(TriangleMesh* mesh) const {
+  // Diagnostic: the boundary between the free cells (in O, or free by the
+  // vote rule) and the rest, manifold or not.
+  auto free = [&](Cell c) { return InO(c) || CanJoin(c); };
+  std::vector<std::array<Vertex, 3>> triangles;
+  for (auto c = dt_.finite_cells_begin(); c != dt_.finite_cells_end(); ++c) {
+    if (!free(c)) continue;
+    for (int i = 0; i < 4; ++i) {
+      if (free(c->neighbor(i))) continue;
+      std::array<Vertex, 3> tri;
+      FacetTriangle(c, i, &tri);
+      triangles.push_back(tri);
+    }
+  }
+  BuildMesh(triangles, mesh);
+}
+
 }  // namespace edgecarve

@@ -46,6 +46,7 @@ struct CameraRecord {
   CameraId id = 0;
   Point center{0.0, 0.0, 0.0};
   std::vector<std::uint64_t> rays;  // (ray slot << 32 | incarnation); stale entries skipped
+  Eigen::Matrix3d world_from_camera_rotation = Eigen::Matrix3d::Identity();
   Cell cached_cell;
   std::uint64_t cache_epoch = 0;  // cached_cell valid while equal to Impl::epoch_
   bool alive = false;
@@ -121,6 +122,8 @@ class Carver::Impl {
 
   CarverStats Update(const MapUpdate& update);
   void ExtractLiveMesh(TriangleMesh* mesh) const;
+  void ExtractFreeSpaceBoundary(TriangleMesh* mesh) const;
+  std::uint64_t CountCamerasOutsideO();
   void RetireAll();
   std::uint64_t CountCriticalArtifacts() const;
   std::string CheckInvariants() const;
@@ -212,6 +215,15 @@ class Carver::Impl {
   bool CanJoin(Cell c) const;
   bool CanLeave(Cell c) const;
   bool SingleCellTest(Cell c, bool adding) const;
+  // carver_body.cc
+  void MarkBodyCells();
+  // carver_bridge.cc
+  bool Changeable(Cell c, bool adding, bool any_cell) const;
+  void TrialFlip(Cell c) const;
+  bool BridgeAt(Vertex v, bool adding, bool any_cell, std::size_t budget,
+                std::vector<Cell>* bridge) const;
+  bool TryBridgedChange(Cell c, bool adding, std::size_t budget, bool any_cell,
+                        std::vector<Cell>* changed);
   bool IsRegular(Vertex v) const;
   void SetO(Cell c, bool in_o);
   void UpdateBoundaryFacet(Cell c, int i);
@@ -336,6 +348,20 @@ class Carver::Impl {
   // from call to call (no per-call allocation, no function-local statics).
   // One per function that needs it, and no function holding one calls
   // another that uses the same; what they hold means nothing between calls.
+  struct BridgeScratch {
+    std::vector<Cell> star;
+    std::vector<std::uint32_t> adjacent;  // 3 per star cell: neighbours across facets at v
+    std::vector<std::uint8_t> in;
+    std::vector<std::uint32_t> label;
+    std::vector<std::uint32_t> queue;
+    std::vector<std::uint32_t> cost;
+    std::vector<std::uint32_t> parent;
+    std::vector<std::uint32_t> sizes;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> heap;
+    std::vector<Cell> added;
+    std::vector<Cell> cells;
+    std::vector<Vertex> work;
+  };
   struct Scratch {
     std::vector<carving_internal::WalkStep> trace_path;     // TraceRay
     std::vector<carving_internal::WalkStep> untrace_path;   // UntraceRay
@@ -349,6 +375,8 @@ class Carver::Impl {
     std::vector<Cell> group_cells;                          // TryGroupChange
     std::vector<Vertex> group_vertices;                     // EvaluateGroupChange
     carving_internal::ManifoldScratch manifold;             // the manifold tests
+    BridgeScratch bridge;                                   // TryBridgedChange
+    std::vector<Cell> body_queue;                           // MarkBodyCells
   };
   mutable Scratch scratch_;
 
@@ -358,6 +386,8 @@ class Carver::Impl {
   mutable bool star_pass_active_ = false;
 
   std::vector<Cell> dirty_;   // cells whose vote may have risen in this update
+  // Body cells not in O when MarkBodyCells ran (valid until the topology changes).
+  std::vector<Cell> body_outside_o_;
   std::vector<Cell> shrunk_;  // cells removed from O in this update
   CarverStats stats_;
   CarverStats totals_;

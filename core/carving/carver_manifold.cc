@@ -14,6 +14,9 @@ using carving_internal::kInO;
 using carving_internal::kLocked;
 using carving_internal::kRetired;
 
+// Extra cells a bridge may move to bring a camera's or a vehicle body's cell into O.
+constexpr std::size_t kVehicleBridgeCells = 64;
+
 struct QueueEntry {
   std::int64_t vote;
   std::uint64_t id;
@@ -38,6 +41,7 @@ bool Carver::Impl::CanJoin(Cell c) const {
   if (dt_.is_infinite(c)) return false;
   const carving_internal::CellInfo& info = c->info();
   if (info.flags & (kInO | kLocked | kRetired)) return false;
+  if (info.flags & carving_internal::kBody) return true;
   if (options_.require_traversal && info.traversals == 0) return false;
   return w1_ * info.traversals >= threshold_ || CachedVote(c) >= threshold_;
 }
@@ -46,7 +50,9 @@ bool Carver::Impl::CanLeave(Cell c) const {
   if (dt_.is_infinite(c)) return false;
   const carving_internal::CellInfo& info = c->info();
   if ((info.flags & kInO) == 0 || (info.flags & (kLocked | kRetired))) return false;
-  return !options_.require_traversal || info.traversals > 0;
+  // The rule for joining, with the body flag: a cell that could join may leave.
+  return !options_.require_traversal || info.traversals > 0 ||
+         (info.flags & carving_internal::kBody) != 0;
 }
 
 bool Carver::Impl::SingleCellTest(Cell c, bool adding) const {
@@ -329,6 +335,7 @@ void Carver::Impl::Grow() {
     if (c != Cell()) push(c);
   }
   std::vector<Cell> failed;
+  std::vector<Cell> joined;
   auto run = [&]() {
     while (!queue.empty()) {
       const Cell c = queue.top().cell;
@@ -338,6 +345,12 @@ void Carver::Impl::Grow() {
       if (SingleCellTest(c, true)) {
         SetO(c, true);
         for (int i = 0; i < 4; ++i) push(c->neighbor(i));
+      } else if (options_.bridge_max_cells > 0 &&
+                 TryBridgedChange(c, true, options_.bridge_max_cells, false, &joined)) {
+        for (const Cell& j : joined) {
+          for (int i = 0; i < 4; ++i) push(j->neighbor(i));
+        }
+        joined.clear();
       } else {
         failed.push_back(c);
       }
@@ -365,6 +378,28 @@ void Carver::Impl::Grow() {
   for (const Cell& c : changed) {
     for (int i = 0; i < 4; ++i) push(c->neighbor(i));
   }
+  run();
+  // A camera whose cell is still outside O would see nothing but surface,
+  // and a body cell outside O is a wall where the vehicle was: such cells
+  // get a bridge of up to kVehicleBridgeCells cells, which may cross cells
+  // no ray crossed (they are next to the vehicle).
+  if (options_.bridge_max_cells == 0) return;
+  bool any = false;
+  for (CameraRecord& cam : cameras_) {
+    if (!cam.alive) continue;
+    const Cell c = CameraCell(cam, Cell());
+    if (c == Cell() || !CanJoin(c)) continue;
+    if (TryBridgedChange(c, true, kVehicleBridgeCells, true, &joined)) any = true;
+  }
+  for (const Cell& c : body_outside_o_) {
+    if (!CanJoin(c)) continue;
+    if (TryBridgedChange(c, true, kVehicleBridgeCells, true, &joined)) any = true;
+  }
+  if (!any) return;
+  for (const Cell& j : joined) {
+    for (int i = 0; i < 4; ++i) push(j->neighbor(i));
+  }
+  joined.clear();
   run();
 }
 
@@ -429,6 +464,7 @@ void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targ
     c->info().queued = pass;
     queue.push({CachedVote(c), c->info().id, c});
   };
+  std::vector<Cell> left;
   auto remove = [&](Cell c) {
     SetO(c, false);
     if (c->info().stamp2 == target_mark) --remaining;
@@ -442,6 +478,13 @@ void Carver::Impl::Shrink(std::uint32_t in_region, const std::vector<Cell>& targ
       if (SingleCellTest(c, false)) {
         remove(c);
         for (int i = 0; i < 4; ++i) push(c->neighbor(i));
+      } else if (options_.bridge_max_cells > 0 &&
+                 TryBridgedChange(c, false, options_.bridge_max_cells, false, &left)) {
+        for (const Cell& l : left) {
+          if (l->info().stamp2 == target_mark) --remaining;
+          for (int i = 0; i < 4; ++i) push(l->neighbor(i));
+        }
+        left.clear();
       } else if (c->info().expanded != expanded_pass) {
         c->info().expanded = expanded_pass;
         for (int i = 0; i < 4; ++i) push(c->neighbor(i));

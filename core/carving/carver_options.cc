@@ -16,6 +16,22 @@ std::string CarverOptions::Check() const {
   if (!finite_nonneg(cone_stop_m) || cone_stop_m > max_ray_length_m) {
     return "cone_stop_m must be in [0, max_ray_length_m]";
   }
+  if (!body_box_m.empty() && body_box_m.size() != 6) {
+    return "body_box_m must hold 6 values (x_min x_max y_min y_max z_min z_max) or none";
+  }
+  for (double v : body_box_m) {
+    if (!std::isfinite(v) || std::abs(v) > 20.0) return "body_box_m values must be in [-20, 20] m";
+  }
+  if (HasBody()) {
+    if (body_box_m[0] >= body_box_m[1] || body_box_m[2] >= body_box_m[3] ||
+        body_box_m[4] >= body_box_m[5]) {
+      return "body_box_m must be x_min < x_max, y_min < y_max, z_min < z_max (or all 0)";
+    }
+    if (!std::isfinite(body_refresh_m) || body_refresh_m < 0.0 || body_refresh_m > 1000.0) {
+      return "body_refresh_m must be in [0, 1000] m";
+    }
+  }
+  if (bridge_max_cells > 64) return "bridge_max_cells must be <= 64";
   if (!std::isfinite(steiner_step_m) || steiner_step_m <= 0.0) return "steiner_step_m must be > 0";
   if (!std::isfinite(max_ray_length_m) || max_ray_length_m <= 0.0) {
     return "max_ray_length_m must be > 0";

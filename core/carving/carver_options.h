@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace edgecarve {
 
@@ -24,6 +25,21 @@ struct CarverOptions {
   // the whole ray). Matters only without require_traversal; on the KITTI
   // sample no stop distance kept the surface (docs/CARVING.md, session 6).
   double cone_stop_m = 0.0;
+  // A free cell the single-cell test refuses may join O together with at
+  // most this many extra cells of its vertices' stars, chosen so that every
+  // vertex stays regular (0 = never).
+  std::size_t bridge_max_cells = 8;
+
+  // The vehicle's own body is known free space, as a costmap clears the
+  // robot's footprint: the cells meeting this box of every live camera
+  // within body_refresh_m of the newest one are free whatever the rays say.
+  // Box in the camera frame (x right, y down, z forward), metres: x_min,
+  // x_max, y_min, y_max, z_min, z_max; empty = no body. Default: the KITTI
+  // car seen from its camera 0 (1.65 m above the road): 1.8 m wide, from
+  // camera height down to 0.25 m above the road, from 3 m behind the camera
+  // to 1 m ahead of it.
+  std::vector<double> body_box_m{-0.9, 0.9, 0.0, 1.4, -3.0, 1.0};
+  double body_refresh_m = 30.0;  // cameras whose body is carved again each update (m)
 
   // Steiner points: a sparse set of grid points around the cameras, so every
   // ray stays inside the triangulation.
@@ -35,12 +51,13 @@ struct CarverOptions {
   double max_ray_length_m = 40.0;
   // Rays used per point: 0 = one per view; else this many views spread over
   // the point's track, both ends included (consecutive frames of a track are
-  // centimetres to a metre apart and carve nearly the same cells). On the
-  // KITTI sample end to end 2 beats 3 on every measure with either
-  // front-end bound (installed 1.0 m: gt -> mesh 0.272 vs 0.278 m, mesh -> gt
-  // 0.508 vs 0.538 m, F 0.748 vs 0.740) at about 23 % less back-end time
-  // (docs/CARVING.md, session 5).
-  std::size_t max_rays_per_point = 2;
+  // centimetres to a metre apart and carve nearly the same cells). 3 rather
+  // than 2: the middle view carves the space between the track's ends, which
+  // the manifold needs to stay clear of the driven corridor (KITTI sample:
+  // corridor 0.17 against 6.1 m^2, laser rays blocked 32.8 against 35.7 %,
+  // worst frame 44 against 56 %; all views: 32.9 % at 23 % more back-end
+  // time; docs/CARVING.md, "Free space").
+  std::size_t max_rays_per_point = 3;
 
   // Shrinking before insertion: region E = conflict zone D plus this many
   // vertex rings; each retry of a deferred point adds one ring, up to
@@ -76,6 +93,8 @@ struct CarverOptions {
   // critical when one of its edges subtends more than this angle at a camera
   // centre within max_ray_length_m (degrees).
   double artifact_angle_deg = 5.0;
+
+  bool HasBody() const { return !body_box_m.empty(); }
 
   // Empty when valid, else the reason.
   std::string Check() const;

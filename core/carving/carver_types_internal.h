@@ -26,6 +26,8 @@ inline constexpr std::size_t kMaxNumberedStar = 128;
 inline constexpr std::uint8_t kInO = 1;      // outside set O (carved, free space)
 inline constexpr std::uint8_t kLocked = 2;   // O-status frozen (near retired space)
 inline constexpr std::uint8_t kRetired = 4;  // surface already emitted to the sink
+// Inside the vehicle body of a live camera: known free space.
+inline constexpr std::uint8_t kBody = 8;
 
 // Votes are integers in units of 1/kVoteScale of one w1 vote (exact: no
 // drift with the order of operations).

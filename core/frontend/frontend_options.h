@@ -119,7 +119,12 @@ struct EstimationOptions {
   // line, whose depth the track barely constrains. Corners are isotropic.
   double pixel_sigma_px = 0.3;           // assumed KLT noise across an edge, pixels
   double along_edge_sigma_factor = 3.0;  // noise along an edge / across it, >= 1; 1 = isotropic
-  double max_position_sigma_m = 0.16;    // m; infinity: off
+  // m; infinity: off. 0.16 m keeps the point cloud within 0.5 m of the
+  // surface (docs/FRONTEND.md), but the mesh gains from the farther, less
+  // certain points: their rays still carve the right free space and the
+  // surface reaches farther (KITTI sample end to end: Velodyne-to-mesh mean
+  // 0.27 m with 1.0 m against 0.57 m with 0.16 m; docs/CARVING.md).
+  double max_position_sigma_m = 1.0;
   // Gauss-Newton weights each edge-point measurement with the same model
   // (along-edge residuals count 1 / along_edge_sigma_factor^2): KLT sliding
   // along an edge then moves the estimate along the 3D edge, which stays on

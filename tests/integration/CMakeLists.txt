@@ -21,9 +21,9 @@ target_compile_definitions(test_integration_live_sources PRIVATE
   FAKE_V4L2_SHIM_PATH="$<TARGET_FILE:fake_v4l2_shim>")
 add_dependencies(test_integration_live_sources edgecarved edgecarvectl edgecarve-sim fake_v4l2_shim)
 
-# The installed configuration end to end on the KITTI sample (skips without it).
+# Plain replay of the KITTI sample end to end (skips without it).
 edgecarve_add_test(NAME integration/kitti_accuracy SRCS kitti_accuracy_test.cc
-  LINK edgecarve_test_support nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
+  LINK edgecarve_test_support edgecarve_mesh nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
 target_compile_definitions(test_integration_kitti_accuracy PRIVATE
   EDGECARVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_integration_kitti_accuracy edgecarved edgecarve-eval)

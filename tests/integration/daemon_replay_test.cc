@@ -144,6 +144,10 @@ TEST_F(DaemonReplayTest, LosslessOnceProcessesEveryFrame) {
   EXPECT_EQ(*status, 0) << daemon.Log();
   const std::string log = daemon.Log();
   EXPECT_NE(log.find("frames 50/50 processed, 0 dropped"), std::string::npos) << log;
+  // The carving invariant held after every back-end update.
+  EXPECT_NE(log.find("carving: 0 updates left a live camera outside carved space"),
+            std::string::npos)
+      << log;
   EXPECT_NE(log.find("real-time factor"), std::string::npos);
   EXPECT_NE(log.find("mesh " + (dir_ / "state").string()), std::string::npos);
   EXPECT_NE(log.find("effective configuration"), std::string::npos);

@@ -1,15 +1,21 @@
-// The whole system on the KITTI sample, as installed: edgecarved replays the
-// drive with config/edgecarved.yaml (lossless, --rate max, so the map does not
-// depend on the machine's speed), then edgecarve-eval scores the final mesh
-// against the drive's Velodyne scans. Guards the back-end issue's accuracy
-// goal (mean Velodyne-to-mesh distance below 0.30 m) and the manifold output.
+// The whole system on the KITTI sample, as a user runs it: edgecarved
+// replays the drive with no configuration (lossless, --rate max, so the map
+// does not depend on the machine's speed), then edgecarve-eval scores the
+// final mesh against the drive's Velodyne scans. Guards the accuracy goal
+// (mean Velodyne-to-mesh distance below 0.30 m), the free-space figures
+// (docs/CARVING.md, "Free space"), the carving invariant (every live camera
+// in carved space after every update), a manifold in every snapshot, and one
+// set of defaults: the installed configuration gives the same map.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
 
+#include "core/mesh/mesh_topology.h"
+#include "core/mesh/ply.h"
 #include "tests/common/test_support.h"
 
 namespace edgecarve::testing {
@@ -17,24 +23,43 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(KittiEndToEnd, InstalledConfigurationMeetsTheAccuracyGoal) {
+std::string Replay(const fs::path& replay_root, const fs::path& dir, const std::string& extra) {
+  const std::string daemon = BuiltProgram("edgecarved").string() + extra + " --replay " +
+                             replay_root.string() + " --state-dir " + (dir / "state").string() +
+                             " --socket " + (dir / "q.sock").string() + " --rate max --once";
+  std::string log;
+  EXPECT_EQ(RunCommand(daemon, &log), 0) << log;
+  return log;
+}
+
+TEST(KittiEndToEnd, PlainReplayKeepsSurfaceAndFreeSpace) {
   EDGECARVE_REQUIRE_KITTI_SAMPLE(drive);
   const TempDir dir;
   // The replay root is the folder holding <date>/<date>_drive_<n>_sync.
   const fs::path replay_root = drive.parent_path().parent_path();
-  const fs::path config = fs::path(EDGECARVE_SOURCE_DIR) / "config" / "edgecarved.yaml";
-  const std::string daemon = BuiltProgram("edgecarved").string() + " --config " + config.string() +
-                             " --replay " + replay_root.string() + " --state-dir " +
-                             (dir / "state").string() + " --socket " + (dir / "q.sock").string() +
-                             " --rate max --once";
-  std::string daemon_log;
-  ASSERT_EQ(RunCommand(daemon, &daemon_log), 0) << daemon_log;
+  // Snapshots every 0.2 s of the run: each one shows the map mid-drive.
+  const fs::path config = dir / "snapshots.yaml";
+  std::ofstream(config) << "snapshots:\n  period_s: 0.2\n  keep: 1000\n";
+  const std::string log = Replay(replay_root, dir.path(), " --config " + config.string());
   const fs::path mesh = dir / "state" / "latest.ply";
-  ASSERT_TRUE(fs::exists(mesh)) << daemon_log;
+  ASSERT_TRUE(fs::exists(mesh)) << log;
+  EXPECT_NE(log.find("carving: 0 updates left a live camera outside carved space"),
+            std::string::npos)
+      << log;
+
+  int snapshots = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir / "state")) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("mesh-", 0) != 0 || e.path().extension() != ".ply") continue;
+    const TopologyReport topo = AnalyzeTopology(ReadPlyFile(e.path()));
+    EXPECT_TRUE(topo.IsOrientedManifold()) << name << ": " << topo.Summary();
+    ++snapshots;
+  }
+  EXPECT_GE(snapshots, 2);
 
   std::string eval_output;
   ASSERT_EQ(RunCommand(BuiltProgram("edgecarve-eval").string() + " --drive " + drive.string() +
-                           " --mesh " + mesh.string() + " --json",
+                           " --mesh " + mesh.string() + " --json --no-artifacts",
                        &eval_output),
             0)
       << eval_output;
@@ -43,17 +68,40 @@ TEST(KittiEndToEnd, InstalledConfigurationMeetsTheAccuracyGoal) {
   ASSERT_TRUE(result.contains("gt_to_mesh")) << eval_output;
 
   const double gt_to_mesh = result["gt_to_mesh"]["mean_m"].get<double>();
+  const double fscore = result["fscore"].get<double>();
   EXPECT_LT(gt_to_mesh, 0.30) << "mean Velodyne-to-mesh distance";
-  EXPECT_GT(result["fscore"].get<double>(), 0.70);
+  EXPECT_GE(fscore, 0.75);
   const nlohmann::json& topology = result["topology"];
   EXPECT_EQ(topology["non_manifold_edges"].get<int>(), 0);
   EXPECT_EQ(topology["non_manifold_vertices"].get<int>(), 0);
   EXPECT_EQ(topology["inconsistent_edges"].get<int>(), 0);
   EXPECT_TRUE(topology["oriented_manifold"].get<bool>());
   EXPECT_GT(topology["triangles"].get<int>(), 20000);
-  std::cout << "KITTI end to end: gt -> mesh mean " << gt_to_mesh << " m, F-score "
-            << result["fscore"].get<double>() << ", " << topology["triangles"].get<int>()
-            << " triangles\n";
+
+  // Free space: measured 32.8 % of the laser rays blocked, 44 % in the worst
+  // frame and 0.17 m^2 in the driven corridor (66 %, 100 % and 19.9 m^2
+  // before bridges and the body box). The bounds leave room for the
+  // machine-independent but order-sensitive details of a rebuild.
+  const nlohmann::json& free_space = result["free_space"];
+  const double blocked = free_space["laser"]["blocked"].get<double>();
+  const double worst = free_space["laser"]["worst"][0]["blocked"].get<double>();
+  const double corridor = free_space["corridor"]["area_m2"].get<double>();
+  EXPECT_LT(blocked, 0.36);
+  EXPECT_LT(worst, 0.50);
+  EXPECT_LT(corridor, 0.5);
+  std::cout << "KITTI end to end: gt -> mesh mean " << gt_to_mesh << " m, F-score " << fscore
+            << ", laser rays blocked " << blocked << " (worst frame " << worst << "), corridor "
+            << corridor << " m^2, " << topology["triangles"].get<int>() << " triangles, "
+            << snapshots << " snapshots\n";
+
+  // One set of defaults: the installed configuration gives the same map.
+  const TempDir installed_dir;
+  const fs::path installed = fs::path(EDGECARVE_SOURCE_DIR) / "config" / "edgecarved.yaml";
+  Replay(replay_root, installed_dir.path(), " --config " + installed.string());
+  const TriangleMesh plain_mesh = ReadPlyFile(mesh);
+  const TriangleMesh installed_mesh = ReadPlyFile(installed_dir / "state" / "latest.ply");
+  EXPECT_EQ(plain_mesh.triangles, installed_mesh.triangles);
+  EXPECT_EQ(plain_mesh.vertices, installed_mesh.vertices);
 }
 
 }  // namespace

@@ -3,7 +3,7 @@ edgecarve_add_executable(NAME edgecarve-frontend-bench SRCS frontend_bench.cc
   LINK edgecarve_frontend edgecarve_carving edgecarve_eval edgecarve_mesh edgecarve_replay edgecarve_common
        opencv_core)
 edgecarve_add_executable(NAME edgecarve-carving-drive SRCS carving_drive.cc
-  LINK edgecarve_carving)
+  LINK edgecarve_carving edgecarve_mesh)
 if(EDGECARVE_BENCHMARKS_ENABLED)
   edgecarve_add_executable(NAME edgecarve-carving-bench SRCS carving_bench.cc
     LINK edgecarve_carving CGAL::CGAL benchmark::benchmark)

@@ -6,12 +6,17 @@
 //       [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]
 //       [--max-shrink-rings N] [--per-update 0|1]
 //       [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]
+//       [--bridge CELLS] [--body 0|1] [--mesh-out PREFIX [--mesh-every K] [--like MESH.ply]]
 // --input replays a map-input export (core/carving/map_export.h), e.g. the
 // KITTI sample's from edgecarve-frontend-bench --export-map, instead of the
 // synthetic drive; --keyframes then caps the number of updates.
 // Prints one line per report interval (distance, RSS, live sizes) and a
 // final summary: per-stage mean / p99 ms, ray-walk throughput, artifacts;
-// --per-update 1 adds each update's stage times.
+// --per-update 1 adds each update's stage times. --mesh-out writes the final
+// live mesh (PREFIX-live.ply), the boundary of every free cell whether
+// manifold or not (PREFIX-free.ply: what O would be without the manifold
+// constraint), and with --mesh-every the live mesh every K updates; --like
+// copies a PLY's metadata (geodetic origin, frame) so edgecarve-eval takes them.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -26,6 +31,7 @@
 #include "core/carving/carver.h"
 #include "core/carving/map_export.h"
 #include "core/carving/synthetic_drive.h"
+#include "core/mesh/ply.h"
 
 namespace {
 
@@ -87,11 +93,16 @@ int main(int argc, char** argv) {
   int removal_spread = -1;    // -1: the library default
   int max_shrink_rings = -1;  // -1: the library default
   int max_rays = -1;          // -1: the library default
-  std::string input_path;     // replay exported back-end input instead of the synthetic drive
+  int bridge = -1;            // -1: the library default
+  int body = 1;
+  std::string input_path;  // replay exported back-end input instead of the synthetic drive
   int artifacts_every = 0;
   int report_every = 100;
   int per_update = 0;  // 1: one timing line per update
   std::string export_path;
+  std::string mesh_out;
+  int mesh_every = 0;
+  std::string like_path;  // PLY whose metadata (origin, frame) the written meshes copy
   double rate_hz = 10.0;
   int min_views = 5;
   int max_views = 10;
@@ -100,7 +111,8 @@ int main(int argc, char** argv) {
       "  [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]\n"
       "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n"
       "  [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]\n"
-      "  [--max-shrink-rings N] [--per-update 0|1]\n";
+      "  [--max-shrink-rings N] [--per-update 0|1] [--bridge CELLS] [--body 0|1]\n"
+      "  [--mesh-out PREFIX [--mesh-every K] [--like MESH.ply]]\n";
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--help" || key == "-h") {
@@ -136,6 +148,16 @@ int main(int argc, char** argv) {
       report_every = std::atoi(value);
     else if (key == "--per-update")
       per_update = std::atoi(value);
+    else if (key == "--mesh-out")
+      mesh_out = value;
+    else if (key == "--bridge")
+      bridge = std::atoi(value);
+    else if (key == "--body")
+      body = std::atoi(value);
+    else if (key == "--like")
+      like_path = value;
+    else if (key == "--mesh-every")
+      mesh_every = std::atoi(value);
     else if (key == "--export")
       export_path = value;
     else if (key == "--input")
@@ -160,6 +182,8 @@ int main(int argc, char** argv) {
   if (removal_spread >= 0) options.retire_removal_spread = removal_spread;
   if (max_shrink_rings >= 0) options.max_shrink_rings = max_shrink_rings;
   if (max_rays >= 0) options.max_rays_per_point = static_cast<std::size_t>(max_rays);
+  if (bridge >= 0) options.bridge_max_cells = static_cast<std::size_t>(bridge);
+  if (body == 0) options.body_box_m.clear();
   edgecarve::SyntheticDriveOptions drive_options;
   drive_options.points_per_keyframe = points;
   drive_options.keyframe_rate_hz = rate_hz;
@@ -183,6 +207,8 @@ int main(int argc, char** argv) {
     }
     keyframes = std::min<int>(keyframes, static_cast<int>(recorded.size()));
   }
+  edgecarve::PlyMetadata meta;
+  if (!like_path.empty()) edgecarve::ReadPlyFile(like_path, &meta);
   std::ofstream export_file;
   if (!export_path.empty()) {
     export_file.open(export_path);
@@ -218,13 +244,19 @@ int main(int argc, char** argv) {
     if (per_update != 0) {
       std::printf(
           "update %d points %zu inserted %llu deferred %llu retried %llu into_o %llu out_of_o %llu "
-          "total %.1f insert %.1f shrink %.1f trace %.1f grow %.1f retire %.1f extract %.1f ms\n",
+          "cams_outside %llu total %.1f insert %.1f shrink %.1f trace %.1f grow %.1f retire %.1f "
+          "extract %.1f ms\n",
           k, update.points.size(), static_cast<unsigned long long>(s.points_inserted),
           static_cast<unsigned long long>(s.points_deferred),
           static_cast<unsigned long long>(s.points_retried),
           static_cast<unsigned long long>(s.cells_added_to_o),
-          static_cast<unsigned long long>(s.cells_removed_from_o), total.back(), insert.back(),
+          static_cast<unsigned long long>(s.cells_removed_from_o),
+          static_cast<unsigned long long>(s.cameras_outside_o), total.back(), insert.back(),
           shrink.back(), trace.back(), grow.back(), retire_ms.back(), extract_ms);
+    }
+    if (!mesh_out.empty() && mesh_every > 0 && k % mesh_every == mesh_every - 1) {
+      std::ofstream f(mesh_out + "-u" + std::to_string(k) + ".ply", std::ios::binary);
+      edgecarve::WritePly(mesh, meta, f);
     }
     if (artifacts_every > 0 && k % artifacts_every == artifacts_every - 1) {
       artifacts_sum += carver.CountCriticalArtifacts();
@@ -239,6 +271,16 @@ int main(int argc, char** argv) {
           static_cast<unsigned long long>(sink.triangles));
       std::fflush(stdout);
     }
+  }
+  if (!mesh_out.empty()) {
+    edgecarve::TriangleMesh live;
+    carver.ExtractLiveMesh(&live);
+    std::ofstream f(mesh_out + "-live.ply", std::ios::binary);
+    edgecarve::WritePly(live, meta, f);
+    edgecarve::TriangleMesh free_mesh;
+    carver.ExtractFreeSpaceBoundary(&free_mesh);
+    std::ofstream g(mesh_out + "-free.ply", std::ios::binary);
+    edgecarve::WritePly(free_mesh, meta, g);
   }
   const edgecarve::CarverStats t = carver.totals();
   if (input_path.empty()) {
@@ -283,6 +325,9 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(t.group_successes),
               static_cast<unsigned long long>(t.cells_added_to_o),
               static_cast<unsigned long long>(t.cells_removed_from_o));
+  std::printf("bridged joins %llu (%llu extra cells)\n",
+              static_cast<unsigned long long>(t.bridged_changes),
+              static_cast<unsigned long long>(t.bridge_cells));
   std::printf("several-at-once memo: %llu of the tried steps skipped (same outcome)\n",
               static_cast<unsigned long long>(t.group_skipped));
   std::printf("rays traced %llu retraced %llu untraced %llu; emitted %llu triangles\n",

@@ -78,6 +78,8 @@ void RunRandomDrive(bool exclude_steiner, int updates, std::uint32_t seed) {
   for (int k = 0; k < updates; ++k) {
     const CarverStats s = carver.Update(world.Next());
     ASSERT_EQ(s.walk_failures, 0U) << "update " << k;
+    // The carving invariant: every live camera centre lies in carved space.
+    ASSERT_EQ(s.cameras_outside_o, 0U) << "update " << k;
     ASSERT_EQ(carver.CheckInvariants(), "") << "update " << k;
     TriangleMesh live;
     carver.ExtractLiveMesh(&live);

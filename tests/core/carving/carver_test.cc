@@ -63,6 +63,7 @@ TEST(Carver, SyntheticStreetGivesOrientedManifoldAndExactVotes) {
     received += u.points.size();
     const CarverStats s = carver.Update(u);
     EXPECT_EQ(s.walk_failures, 0U);
+    EXPECT_EQ(s.cameras_outside_o, 0U) << "update " << k;
     TriangleMesh mesh;
     carver.ExtractLiveMesh(&mesh);
     const TopologyReport topo = AnalyzeTopology(mesh);
@@ -75,7 +76,7 @@ TEST(Carver, SyntheticStreetGivesOrientedManifoldAndExactVotes) {
   EXPECT_EQ(t.points_received, received);
   EXPECT_GT(t.points_inserted, received / 2);
   EXPECT_GT(t.o_cells, 100U);
-  EXPECT_GT(t.rays_traced, t.points_inserted * 3 / 2);  // most points keep both of their 2 rays
+  EXPECT_GT(t.rays_traced, t.points_inserted * 3 / 2);  // most points keep 2 or 3 rays
   // Every point is accounted for.
   EXPECT_EQ(t.points_received, t.points_inserted + t.rejected_cap + t.rejected_locked +
                                    t.rejected_no_rays + t.rejected_duplicate + t.rejected_outside +
@@ -180,26 +181,44 @@ TEST(Carver, RetiredVertexRemovalIsSpreadOverUpdates) {
   EXPECT_GT(removed[1], removed[0] * 8 / 10);
 }
 
+// Without bridges shrinking often cannot clear a point's conflict zone, so
+// deferral and retries are exercised; with them (the default) the same
+// points mostly go in at once.
 TEST(Carver, PointsInCarvedSpaceAreShrunkOrDeferredNeverLost) {
-  CarverOptions o = SmallOptions();
-  Carver carver(o);
-  SyntheticDriveOptions d = SmallDrive();
-  d.free_space_fraction = 0.15;  // outliers floating in the street
-  SyntheticDrive drive(d);
-  for (int k = 0; k < 40; ++k) {
-    carver.Update(drive.Next());
-    TriangleMesh mesh;
-    carver.ExtractLiveMesh(&mesh);
-    ASSERT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold()) << k;
+  std::uint64_t deferred[2] = {0, 0};
+  for (const std::size_t bridge : {std::size_t{0}, CarverOptions().bridge_max_cells}) {
+    CarverOptions o = SmallOptions();
+    o.bridge_max_cells = bridge;
+    Carver carver(o);
+    SyntheticDriveOptions d = SmallDrive();
+    d.free_space_fraction = 0.15;  // outliers floating in the street
+    SyntheticDrive drive(d);
+    for (int k = 0; k < 40; ++k) {
+      const CarverStats s = carver.Update(drive.Next());
+      if (bridge > 0) {
+        EXPECT_EQ(s.cameras_outside_o, 0U) << "update " << k;
+      }
+      TriangleMesh mesh;
+      carver.ExtractLiveMesh(&mesh);
+      ASSERT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold()) << k;
+    }
+    EXPECT_EQ(carver.CheckInvariants(), "");
+    const CarverStats t = carver.totals();
+    EXPECT_GT(t.cells_removed_from_o, 0U);  // shrinking happened
+    EXPECT_EQ(t.points_received, t.points_inserted + t.rejected_cap + t.rejected_locked +
+                                     t.rejected_no_rays + t.rejected_duplicate +
+                                     t.rejected_outside + t.deferred_dropped + t.pending_points);
+    if (bridge == 0) {
+      EXPECT_GT(t.points_deferred, 0U);
+      EXPECT_GT(t.points_retried, 0U);
+      EXPECT_EQ(t.bridged_changes, 0U);
+      deferred[0] = t.points_deferred;
+    } else {
+      EXPECT_GT(t.bridged_changes, 0U);
+      deferred[1] = t.points_deferred;
+    }
   }
-  EXPECT_EQ(carver.CheckInvariants(), "");
-  const CarverStats t = carver.totals();
-  EXPECT_GT(t.cells_removed_from_o, 0U);  // shrinking happened
-  EXPECT_GT(t.points_deferred, 0U);
-  EXPECT_GT(t.points_retried, 0U);
-  EXPECT_EQ(t.points_received, t.points_inserted + t.rejected_cap + t.rejected_locked +
-                                   t.rejected_no_rays + t.rejected_duplicate + t.rejected_outside +
-                                   t.deferred_dropped + t.pending_points);
+  EXPECT_LT(deferred[1], deferred[0]);
 }
 
 // The cell cap is exact: no update, bootstrap included, ends above it, Steiner

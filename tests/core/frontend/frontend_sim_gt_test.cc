@@ -169,11 +169,14 @@ GroundTruthResult RunAgainstGroundTruth(const FrontendOptions& options) {
 constexpr double kMaxMedianWithin20m = 0.05;
 constexpr double kMaxFractionBeyondHalfMetre = 0.01;
 
-TEST(FrontendSimGroundTruthTest, DefaultsMeetTheGroundTruthBounds) {
-  // The same defaults keep >= 1000 points per keyframe on KITTI
-  // (frontend_kitti_test.cc). Measured: 4481 points, median 0.031 m, 35
-  // (0.78 %) beyond 0.5 m, none on the car (docs/FRONTEND.md).
-  const GroundTruthResult r = RunAgainstGroundTruth(FrontendOptions());
+TEST(FrontendSimGroundTruthTest, PointCloudBoundMeetsTheGroundTruthBounds) {
+  // The point-cloud uncertainty bound, 0.16 m (the library default, 1.0 m,
+  // is the mapping one: it keeps farther points whose rays carve free space,
+  // docs/CARVING.md). Measured: 4481 points, median 0.031 m, 35 (0.78 %)
+  // beyond 0.5 m, none on the car (docs/FRONTEND.md).
+  FrontendOptions options;
+  options.estimation.max_position_sigma_m = 0.16;
+  const GroundTruthResult r = RunAgainstGroundTruth(options);
   RecordProperty("median_within_20m_m", std::to_string(r.median_within_20m_m));
   RecordProperty("farther_than_half_metre", std::to_string(r.farther_than_half_metre));
   RecordProperty("points", std::to_string(r.points));
