@@ -6,6 +6,7 @@
 #include "core/common/error.h"
 #include "core/common/log.h"
 #include "daemon/config.h"
+#include "daemon/config_reference.h"
 #include "daemon/daemon.h"
 
 namespace {
@@ -50,6 +51,10 @@ int main(int argc, char** argv) {
     }
     if (arg == "--help" || arg == "-h") {
       std::fputs(kUsage, stdout);
+      return 0;
+    } else if (arg == "--print-config-reference") {
+      // Not in the usage: the build generates edgecarved.yaml(5) with it.
+      std::fputs(edgecarve::ConfigReferenceScdoc().c_str(), stdout);
       return 0;
     } else if (arg == "--version") {
       std::printf("edgecarved %s\n", EDGECARVE_VERSION);

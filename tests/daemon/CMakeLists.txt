@@ -12,3 +12,7 @@ edgecarve_add_test(NAME daemon/systemd_units SRCS systemd_units_test.cc LINK edg
 target_compile_definitions(test_daemon_systemd_units PRIVATE
   EDGECARVE_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(test_daemon_systemd_units edgecarved edgecarvectl)
+if(EDGECARVE_MAN_ENABLED)
+  target_compile_definitions(test_daemon_systemd_units PRIVATE EDGECARVE_MAN_ENABLED)
+  add_dependencies(test_daemon_systemd_units man_pages)
+endif()

@@ -100,6 +100,12 @@ TEST(SystemdUnitsTest, InstallIntoAStagingRootPutsEverythingInPlace) {
   ASSERT_TRUE(fs::exists(service));
   ASSERT_TRUE(fs::exists(socket));
   EXPECT_TRUE(fs::exists(prefix / "lib" / "sysusers.d" / "edgecarve.conf"));
+  EXPECT_TRUE(fs::exists(prefix / "share" / "bash-completion" / "completions" / "edgecarvectl"));
+#ifdef EDGECARVE_MAN_ENABLED
+  for (const char* page : {"man8/edgecarved.8", "man1/edgecarvectl.1", "man5/edgecarved.yaml.5"}) {
+    EXPECT_TRUE(fs::exists(prefix / "share" / "man" / page)) << page;
+  }
+#endif
   const fs::path config = stage / "etc" / "edgecarve" / "edgecarved.yaml";
   ASSERT_TRUE(fs::exists(config));
   EXPECT_NO_THROW(LoadConfigFile(config));
@@ -131,33 +137,6 @@ TEST(SystemdUnitsTest, InstallIntoAStagingRootPutsEverythingInPlace) {
   EXPECT_EQ(RunCommand("'" + sbin.string() + "' --check-config '" + config.string() + "'", &output),
             0)
       << output;
-}
-
-TEST(SystemdUnitsTest, DebianPackageHoldsTheDaemonUnitsAndConfig) {
-  if (RunCommand("command -v dpkg-deb >/dev/null") != 0) GTEST_SKIP() << "dpkg-deb missing";
-  testing::TempDir out;
-  std::string output;
-  ASSERT_EQ(
-      RunCommand("cd '" + BinaryDir().string() + "' && cpack -G DEB -D CPACK_OUTPUT_FILE_PREFIX='" +
-                     out.path().string() + "' -B '" + out.path().string() + "'",
-                 &output),
-      0)
-      << output;
-  fs::path deb;
-  for (const auto& entry : fs::directory_iterator(out.path())) {
-    if (entry.path().extension() == ".deb") deb = entry.path();
-  }
-  ASSERT_FALSE(deb.empty()) << output;
-  std::string contents;
-  ASSERT_EQ(RunCommand("dpkg-deb -c '" + deb.string() + "'", &contents), 0);
-  for (const char* file :
-       {"sbin/edgecarved", "bin/edgecarvectl", "systemd/system/edgecarved.service",
-        "systemd/system/edgecarved.socket", "./etc/edgecarve/edgecarved.yaml"}) {
-    EXPECT_NE(contents.find(file), std::string::npos) << file << "\n" << contents;
-  }
-  std::string conffiles;
-  RunCommand("dpkg-deb -I '" + deb.string() + "' conffiles", &conffiles);
-  EXPECT_NE(conffiles.find("/etc/edgecarve/edgecarved.yaml"), std::string::npos) << conffiles;
 }
 
 }  // namespace

@@ -95,11 +95,12 @@ class RawClient {
   std::string buffer_;
 };
 
-// `edgecarvectl --socket SOCKET ARGS` (ARGS: shell words, may redirect); its
+// `edgecarvectl --json --socket SOCKET ARGS` (ARGS: shell words, may redirect); its
 // exit status, the output in *output.
 inline int RunCtl(const std::string& socket, const std::string& args, std::string* output) {
   return RunCommand(
-      "'" + BuiltProgram("edgecarvectl").string() + "' --socket '" + socket + "' " + args, output);
+      "'" + BuiltProgram("edgecarvectl").string() + "' --json --socket '" + socket + "' " + args,
+      output);
 }
 
 // The whole file (empty when it cannot be read).

@@ -82,7 +82,7 @@ cleanup() {
 }
 trap cleanup EXIT
 for _ in $(seq 200); do [[ -S "$sock" ]] && break; sleep 0.1; done
-ctl=("$build/bin/edgecarvectl" --socket "$sock")
+ctl=("$build/bin/edgecarvectl" --json --socket "$sock")
 
 # Clients throughout: a full mesh every 3 s, a 30 m crop every second, a
 # watcher. edgecarvectl prints each reply's MESH header on stderr (counted).

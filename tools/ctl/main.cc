@@ -8,32 +8,14 @@
 #include <vector>
 
 #include "core/common/error.h"
+#include "tools/ctl/ctl_text.h"
 #include "tools/ctl/query_client.h"
 
 namespace {
 
-constexpr const char* kUsage =
-    "Usage: edgecarvectl [--socket PATH] COMMAND [options]\n"
-    "\n"
-    "Commands:\n"
-    "  status                     one STATUS object (JSON line)\n"
-    "  stats                      one STATS object (JSON line)\n"
-    "  mesh -o FILE [--center X,Y,Z --radius R]\n"
-    "                             the current map (or the part within R metres) as binary PLY;\n"
-    "                             FILE '-' writes to stdout\n"
-    "  snapshot                   ask for a snapshot now\n"
-    "  watch [-n COUNT] [-x SECONDS]\n"
-    "                             print SNAPSHOT events as they happen\n"
-    "\n"
-    "Options:\n"
-    "  --socket PATH              default $EDGECARVE_SOCKET, else /run/edgecarve.sock\n"
-    "  -n COUNT                   watch: exit after COUNT events\n"
-    "  -x SECONDS                 exit after SECONDS (watch), or time out (other commands; default "
-    "30)\n"
-    "Exit status: 0 success, 1 daemon error or no connection, 2 usage.\n";
-
 int Usage(const std::string& problem) {
-  std::fprintf(stderr, "edgecarvectl: %s\n\n%s", problem.c_str(), kUsage);
+  std::fprintf(stderr, "edgecarvectl: %s\n\n%s", problem.c_str(),
+               edgecarve::ctl::OverviewText().c_str());
   return 2;
 }
 
@@ -60,6 +42,7 @@ int main(int argc, char** argv) {
   std::string command, output, center, radius;
   long count = -1;
   double seconds = -1.0;
+  bool json_output = false, help = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&](std::string* out) {
@@ -69,8 +52,12 @@ int main(int argc, char** argv) {
     };
     std::string v;
     if (arg == "-h" || arg == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
+      help = true;  // printed after the loop: "COMMAND --help" is that command's help
+    } else if (arg == "--json") {
+      json_output = true;
+    } else if (command == "help" && arg[0] != '-') {
+      command = arg;
+      help = true;
     } else if (arg == "--socket") {
       if (!value(&socket_path)) return Usage("--socket needs a path");
     } else if (arg == "-o") {
@@ -95,6 +82,13 @@ int main(int argc, char** argv) {
       return Usage("unexpected argument '" + arg + "'");
     }
   }
+  if (help || command == "help") {
+    const edgecarve::ctl::CommandHelp* c = edgecarve::ctl::FindCommand(command);
+    std::fputs(c != nullptr ? edgecarve::ctl::CommandText(*c).c_str()
+                            : edgecarve::ctl::OverviewText().c_str(),
+               stdout);
+    return 0;
+  }
   if (command.empty()) return Usage("no command");
   const edgecarve::DurationNs timeout_ns =
       edgecarve::SecondsToNanos(seconds > 0 && command != "watch" ? seconds : 30.0);
@@ -105,8 +99,17 @@ int main(int argc, char** argv) {
     if (command == "status" || command == "stats" || command == "snapshot") {
       client.Send(command == "status" ? "?STATUS;" : command == "stats" ? "?STATS;" : "?SNAPSHOT;");
       const nlohmann::json reply = Reply(client, timeout_ns, &raw);
-      std::printf("%s\n", raw.c_str());
-      return reply.value("class", "") == "ERROR" ? 1 : 0;
+      const std::string kind = reply.value("class", "");
+      if (json_output || kind == "ERROR") {
+        std::printf("%s\n", raw.c_str());
+      } else if (kind == "STATUS") {
+        std::fputs(edgecarve::ctl::StatusText(reply).c_str(), stdout);
+      } else if (kind == "STATS") {
+        std::fputs(edgecarve::ctl::StatsText(reply).c_str(), stdout);
+      } else {
+        std::printf("%s\n", reply.value("queued", false) ? "snapshot requested" : raw.c_str());
+      }
+      return kind == "ERROR" ? 1 : 0;
     }
     if (command == "mesh") {
       if (output.empty()) return Usage("mesh needs -o FILE");
@@ -137,7 +140,15 @@ int main(int argc, char** argv) {
         out.close();
         if (!out) throw edgecarve::InputError(output, "cannot write the mesh");
       }
-      std::fprintf(stderr, "%s\n", raw.c_str());
+      if (json_output) {
+        std::fprintf(stderr, "%s\n", raw.c_str());
+      } else {
+        std::fprintf(stderr, "mesh: %zu bytes of binary PLY (map version %s, %s frames%s) -> %s\n",
+                     bytes.size(), reply.value("version", nlohmann::json()).dump().c_str(),
+                     reply.value("frames", nlohmann::json()).dump().c_str(),
+                     reply.value("cropped", false) ? ", cropped" : "",
+                     output == "-" ? "standard output" : output.c_str());
+      }
       return 0;
     }
     if (command == "watch") {
@@ -151,9 +162,13 @@ int main(int argc, char** argv) {
         if (end != 0 && left <= 0) break;
         const std::optional<std::string> line = client.ReadLine(left);
         if (!line) continue;
-        std::printf("%s\n", line->c_str());
-        std::fflush(stdout);
         const nlohmann::json event = nlohmann::json::parse(*line, nullptr, false);
+        if (json_output || event.is_discarded()) {
+          std::printf("%s\n", line->c_str());
+        } else {
+          std::fputs(edgecarve::ctl::EventText(event).c_str(), stdout);
+        }
+        std::fflush(stdout);
         if (!event.is_discarded() && event.value("class", "") == "SNAPSHOT") ++events;
       }
       return 0;

@@ -1,0 +1,12 @@
+# Documentation as shipped: manual pages, README commands.
+if(EDGECARVE_MAN_ENABLED)
+  edgecarve_add_test(NAME docs/man_pages SRCS man_pages_test.cc LINK edgecarve_daemon)
+  target_compile_definitions(test_docs_man_pages PRIVATE
+    EDGECARVE_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}" EDGECARVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_docs_man_pages man_pages edgecarved edgecarvectl)
+endif()
+# Runs README.md's marked shell blocks against this build tree (about 30 s).
+edgecarve_add_test(NAME docs/readme SRCS readme_test.cc TIMEOUT 600)
+target_compile_definitions(test_docs_readme PRIVATE
+  EDGECARVE_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}" EDGECARVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_docs_readme edgecarved edgecarvectl edgecarve-sim)
