@@ -36,3 +36,23 @@ foreach(page ${pages})
   string(REGEX MATCH "[0-9]$" section "${page}")
   install(FILES ${page} DESTINATION ${CMAKE_INSTALL_MANDIR}/man${section} COMPONENT daemon)
 endforeach()
+
+# The tools' pages are their --help, installed with the tools (edgecarve-tools).
+set(tool_pages)
+foreach(tool edgecarve-sim edgecarve-eval)
+  if(tool STREQUAL "edgecarve-sim")
+    set(summary "generate a synthetic street drive in the KITTI raw layout")
+  else()
+    set(summary "compare a mesh with the ground truth of a drive")
+  endif()
+  add_custom_command(OUTPUT ${tool}.1
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:${tool}> -DNAME=${tool}
+            "-DSUMMARY=${summary}" -DVERSION=${PROJECT_VERSION} -DSCDOC=${EDGECARVE_SCDOC}
+            -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/${tool}.1
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/render_help_page.cmake
+    DEPENDS ${tool} ${CMAKE_CURRENT_SOURCE_DIR}/render_help_page.cmake
+    COMMENT "Rendering ${tool}.1 from ${tool} --help")
+  list(APPEND tool_pages ${CMAKE_CURRENT_BINARY_DIR}/${tool}.1)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/${tool}.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+endforeach()
+add_custom_target(tool_man_pages ALL DEPENDS ${tool_pages})
