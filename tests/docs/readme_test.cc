@@ -75,13 +75,31 @@ std::vector<ShellBlock> ShellBlocks(const fs::path& readme) {
   return blocks;
 }
 
+// True for names the top-level .gitignore lists ("/build*/", "/drive/"):
+// build trees and what the README's own commands write into a clone.
+bool Ignored(const std::string& name) {
+  std::ifstream in(fs::path(EDGECARVE_SOURCE_DIR) / ".gitignore");
+  for (std::string line; std::getline(in, line);) {
+    if (line.size() < 2 || line[0] != '/') continue;
+    std::string pattern = line.substr(1);
+    if (pattern.back() == '/') pattern.pop_back();
+    if (!pattern.empty() && pattern.back() == '*') {
+      pattern.pop_back();
+      if (name.rfind(pattern, 0) == 0) return true;
+    } else if (name == pattern) {
+      return true;
+    }
+  }
+  return false;
+}
+
 // Links every top-level entry of the source tree into `dir`, and `build` to
 // the build tree: what a fresh clone looks like after the Quick start.
 void LayOutClone(const fs::path& dir) {
   for (const auto& entry : fs::directory_iterator(EDGECARVE_SOURCE_DIR)) {
     const std::string name = entry.path().filename().string();
-    if (name == ".git" || name.rfind("build", 0) == 0) continue;
-    fs::create_directory_symlink(entry.path(), dir / name);
+    if (name == ".git" || Ignored(name)) continue;
+    fs::create_symlink(entry.path(), dir / name);
   }
   fs::create_directory_symlink(EDGECARVE_TEST_BINARY_DIR, dir / "build");
 }
