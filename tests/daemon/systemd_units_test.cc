@@ -95,8 +95,14 @@ TEST(SystemdUnitsTest, InstallIntoAStagingRootPutsEverythingInPlace) {
   ASSERT_FALSE(sbin.empty()) << output;
   const fs::path prefix = sbin.parent_path().parent_path();
   EXPECT_TRUE(fs::exists(prefix / "bin" / "edgecarvectl"));
-  const fs::path service = prefix / "lib" / "systemd" / "system" / "edgecarved.service";
-  const fs::path socket = prefix / "lib" / "systemd" / "system" / "edgecarved.socket";
+  // Units go to <prefix>/lib/systemd/system, or wherever EDGECARVE_SYSTEMD_UNIT_DIR says
+  // (the Debian package: /lib/systemd/system).
+  fs::path service;
+  for (const auto& entry : fs::recursive_directory_iterator(stage.path())) {
+    if (entry.path().filename() == "edgecarved.service") service = entry.path();
+  }
+  ASSERT_FALSE(service.empty()) << output;
+  const fs::path socket = service.parent_path() / "edgecarved.socket";
   ASSERT_TRUE(fs::exists(service));
   ASSERT_TRUE(fs::exists(socket));
   EXPECT_TRUE(fs::exists(prefix / "lib" / "sysusers.d" / "edgecarve.conf"));
