@@ -1,24 +1,32 @@
 #include "daemon/chunk_store.h"
 
-#include <cstdio>
+#include <algorithm>
 
 #include "core/common/error.h"
 #include "core/common/log.h"
-#include "core/mesh/ply.h"
-#include "daemon/atomic_file.h"
 
 namespace edgecarve {
+namespace {
 
-ChunkStore::ChunkStore(std::filesystem::path dir) : dir_(std::move(dir)) {
-  std::error_code error;
-  std::filesystem::create_directories(dir_, error);
-  if (error) throw InputError(dir_.string(), "cannot create directory: " + error.message());
-  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("chunk-", 0) == 0 && entry.path().extension() == ".ply") {
-      std::filesystem::remove(entry.path(), error);
-    }
-  }
+std::shared_ptr<const RetiredChunk> OnDisk(const MapStorage& storage, const FrozenPiece& piece) {
+  auto entry = std::make_shared<RetiredChunk>();
+  entry->index = piece.chunk;
+  entry->path = storage.Directory() / piece.file;
+  entry->vertices = piece.vertices;
+  entry->triangles = piece.triangles;
+  entry->has_tile = true;
+  entry->tile_x = piece.tile.x;
+  entry->tile_y = piece.tile.y;
+  entry->tile_m = storage.Map().tile_m;
+  entry->tile_xz = storage.Map().frame == "kitti_odometry";
+  return entry;
+}
+
+}  // namespace
+
+ChunkStore::ChunkStore(MapStorage* storage)
+    : storage_(storage), next_index_(storage->FirstChunk()) {
+  for (const FrozenPiece& piece : storage_->Frozen()) chunks_.push_back(OnDisk(*storage_, piece));
 }
 
 void ChunkStore::Append(TriangleMesh chunk) {
@@ -41,27 +49,41 @@ int ChunkStore::WritePending() {
   }
   int written = 0;
   for (const auto& chunk : pending) {
-    char name[32];
-    std::snprintf(name, sizeof name, "chunk-%06llu.ply",
-                  static_cast<unsigned long long>(chunk->index));
-    const std::filesystem::path path = dir_ / name;
-    try {
-      PlyMetadata metadata;
-      metadata.sequence = chunk->index;
-      WriteFileAtomically(path, [&](std::ostream& out) { WritePly(*chunk->mesh, metadata, out); });
-    } catch (const InputError& e) {
-      write_failures_.fetch_add(1);
-      EC_LOG(kWarning, "chunks") << "keeping chunk " << chunk->index << " in memory: " << e.what();
-      continue;
+    std::vector<std::shared_ptr<const RetiredChunk>> replacement;
+    if (storage_->BudgetReached()) {
+      storage_->CountNotStored(chunk->triangles);
+      EC_LOG(kDebug, "chunks") << "chunk " << chunk->index << " (" << chunk->triangles
+                               << " triangles) not stored: disk budget reached";
+    } else {
+      std::vector<FrozenPiece> pieces;
+      try {
+        const std::vector<nlohmann::json> records =
+            WriteChunkPieces(storage_->Directory(), storage_->Map(), storage_->Run(),
+                             storage_->Run(), chunk->index, *chunk->mesh, &pieces);
+        // Only a journal record makes the pieces part of the map, and only
+        // files already durable are named (WriteChunkPieces fsyncs them).
+        if (!records.empty()) storage_->Journal().Append(records);
+      } catch (const InputError& e) {
+        write_failures_.fetch_add(1);
+        EC_LOG(kWarning, "chunks")
+            << "keeping chunk " << chunk->index << " in memory: " << e.what();
+        continue;
+      }
+      for (const auto& piece : pieces) {
+        replacement.push_back(OnDisk(*storage_, piece));
+        storage_->AddBytes(static_cast<std::int64_t>(
+            std::filesystem::file_size(storage_->Directory() / piece.file)));
+      }
+      chunks_written_.fetch_add(1);
+      ++written;
+      EC_LOG(kDebug, "chunks") << "chunk " << chunk->index << " written: " << chunk->triangles
+                               << " triangles in " << pieces.size() << " tile piece(s)";
     }
-    auto on_disk = std::make_shared<RetiredChunk>(*chunk);
-    on_disk->path = path;
-    on_disk->mesh.reset();
     std::lock_guard<std::mutex> lock(mutex_);
-    for (auto& c : chunks_) {
-      if (c->index == chunk->index) c = on_disk;
-    }
-    ++written;
+    const auto it = std::find(chunks_.begin(), chunks_.end(), chunk);
+    if (it == chunks_.end()) continue;
+    const auto at = chunks_.erase(it);
+    chunks_.insert(at, replacement.begin(), replacement.end());
   }
   return written;
 }

@@ -1,8 +1,14 @@
 // Disk-backed store of the retired (frozen) surface, so the daemon's memory
 // plateaus however long the drive: the carving back-end hands over regions
-// far behind the vehicle, they are appended here as numbered binary PLY files
-// ("<dir>/chunk-000001.ply", written atomically) and dropped from memory.
+// far behind the vehicle; the snapshot thread splits each by tile and writes
+// the pieces durably (daemon/state/map_state.h), then names them in the
+// journal, and only then drops the chunk from memory and reports it written.
+// The frozen surface of earlier runs of the same map (MapStorage::Frozen())
+// is listed too, so views, ?MESH and snapshots cover the whole map. Nothing
+// on disk is ever removed.
 //
+// While the disk budget is reached (MapStorage::BudgetReached) a retired
+// chunk is not stored: it is counted and dropped from memory.
 // Threading: Append() from the back-end thread (O(1) under a mutex that is only
 // contended when a chunk is being recorded as written); WritePending() from
 // the snapshot thread, which does the disk I/O off the core; Chunks() from
@@ -15,31 +21,33 @@
 #include <mutex>
 #include <vector>
 
+#include "daemon/map_storage.h"
 #include "daemon/map_view.h"
 
 namespace edgecarve {
 
 class ChunkStore {
  public:
-  // Creates `dir`; chunk files of an earlier run are removed (the earlier
-  // run's final snapshot already contains them). Throws InputError.
-  explicit ChunkStore(std::filesystem::path dir);
+  explicit ChunkStore(MapStorage* storage);
 
   void Append(TriangleMesh chunk);
-  // Writes the chunks still only in memory; returns how many were written.
+  // Stores the chunks still only in memory; returns how many were stored.
   int WritePending();
   std::vector<std::shared_ptr<const RetiredChunk>> Chunks() const;
 
   std::uint64_t WriteFailures() const { return write_failures_.load(); }
   std::uint64_t PendingChunks() const;
-  const std::filesystem::path& Directory() const { return dir_; }
+  std::uint64_t ChunksWritten() const { return chunks_written_.load(); }
+  const std::filesystem::path& Directory() const { return storage_->Directory(); }
+  MapStorage* Storage() const { return storage_; }
 
  private:
-  std::filesystem::path dir_;
+  MapStorage* storage_;
   mutable std::mutex mutex_;
   std::vector<std::shared_ptr<const RetiredChunk>> chunks_;
   std::uint64_t next_index_ = 1;
   std::atomic<std::uint64_t> write_failures_{0};
+  std::atomic<std::uint64_t> chunks_written_{0};
 };
 
 }  // namespace edgecarve

@@ -66,6 +66,19 @@ void VisitOptions(V& v, ReplayOptions& o) {
   v.Enum("rate", o.rate, kReplayRateNames);
   v.Field("camera_index", o.camera_index);
   v.Field("write_points", o.write_points);
+  v.Field("time_scale", o.time_scale);
+  v.Field("anchor_realtime_ns", o.anchor_realtime_ns);
+}
+
+inline constexpr EnumNames<ResumeMode> kResumeModeNames = {
+    {"auto", ResumeMode::kAuto}, {"always", ResumeMode::kAlways}, {"never", ResumeMode::kNever}};
+
+template <typename V>
+void VisitOptions(V& v, MapOptions& o) {
+  v.Enum("resume", o.resume, kResumeModeNames);
+  v.Field("tile_m", o.tile_m);
+  v.Field("disk_budget_mb", o.disk_budget_mb);
+  v.Field("min_free_mb", o.min_free_mb);
 }
 
 inline constexpr EnumNames<CameraDriver> kCameraDriverNames = {{"none", CameraDriver::kNone},
@@ -363,6 +376,7 @@ void VisitOptions(V& v, DaemonOptions& o) {
   v.Section("log", o.log);
   v.Section("server", o.server);
   v.Section("snapshots", o.snapshots);
+  v.Section("map", o.map);
   v.Section("sources", o.sources);
   v.Section("budget", o.budget);
   v.Section("debug", o.debug);

@@ -11,9 +11,9 @@
 #include "core/common/log.h"
 #include "core/mesh/ply.h"
 #include "daemon/config.h"
-#include "daemon/atomic_file.h"
 #include "daemon/daemon_impl.h"
 #include "daemon/pipeline.h"
+#include "daemon/state/atomic_file.h"
 
 namespace edgecarve {
 namespace {
@@ -87,7 +87,23 @@ void DaemonImpl::Setup() {
   GeoOrigin origin;
   std::string frame_convention = "enu";
   std::optional<PinholeIntrinsics> intrinsics;
+  const std::filesystem::path state_dir = options_.state_dir;
+  const bool resume = options_.map.resume == ResumeMode::kAlways ||
+                      (options_.map.resume == ResumeMode::kAuto && live);
   if (live) {
+    // The map's frame comes first: a resumed map keeps its persisted origin
+    // and the live poses are anchored at it.
+    MapInfo wanted;
+    const auto& configured = options_.sources.gnss.origin;
+    if (configured.size() == 3) {
+      wanted.origin = GeoOrigin{configured[0], configured[1], configured[2], true};
+    }
+    storage_ =
+        MapStorage::Open(state_dir, options_.map, wanted, resume, /*adopt_origin=*/true, "live");
+    const GeoOrigin& kept = storage_->Map().origin;
+    if (kept.valid) {
+      options_.sources.gnss.origin = {kept.latitude_deg, kept.longitude_deg, kept.altitude_m};
+    }
     OpenLiveSources();
     if (options_.sources.vehicle_from_camera.from_source) {
       throw InputError("sources.vehicle_from_camera",
@@ -108,7 +124,8 @@ void DaemonImpl::Setup() {
     if (!dataset_->VehiclePoses().empty()) {
       first = std::min(first, dataset_->VehiclePoses().front().time_ns);
     }
-    auto clock = std::make_shared<ReplayClock>(replay.rate, first);
+    auto clock = std::make_shared<ReplayClock>(replay.rate, first, replay.time_scale,
+                                               replay.anchor_realtime_ns);
     camera_ = std::make_unique<ReplayCameraSource>(dataset_, clock);
     pose_sources_.push_back(std::make_unique<ReplayPoseSource>(dataset_, clock));
     if (options_.sources.vehicle_from_camera.from_source) {
@@ -118,6 +135,11 @@ void DaemonImpl::Setup() {
     frame_convention = dataset_->FrameConvention();
     intrinsics = dataset_->Intrinsics();
     source_label_ = dataset_->Path().string();
+    MapInfo wanted;
+    wanted.origin = origin;
+    wanted.frame = frame_convention;
+    storage_ = MapStorage::Open(state_dir, options_.map, wanted, resume, /*adopt_origin=*/false,
+                                source_label_);
   }
   for (auto step : {&CameraSource::Open, &CameraSource::Configure, &CameraSource::Start}) {
     const std::string error = ((*camera_).*step)();
@@ -143,8 +165,7 @@ void DaemonImpl::Setup() {
   inputs.frame_convention = frame_convention;
   inputs.lossless = lossless;
 
-  const std::filesystem::path state_dir = options_.state_dir;
-  chunks_ = std::make_unique<ChunkStore>(state_dir / "retired");
+  chunks_ = std::make_unique<ChunkStore>(storage_.get());
   sink_ = std::make_unique<ChunkStoreSink>(chunks_.get());
   auto pipeline = std::make_unique<EdgecarvePipeline>(options_.frontend, options_.carving,
                                                       *intrinsics, sink_.get());

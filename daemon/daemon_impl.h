@@ -13,8 +13,9 @@
 #include "daemon/frame_queue.h"
 #include "daemon/live_sources.h"
 #include "daemon/map_builder.h"
-#include "daemon/pipeline.h"
+#include "daemon/map_storage.h"
 #include "daemon/notifier.h"
+#include "daemon/pipeline.h"
 #include "daemon/pose_queue.h"
 #include "daemon/server.h"
 #include "daemon/snapshot_writer.h"
@@ -48,6 +49,7 @@ class DaemonImpl final : public MapQuery {
   void WriteAcceptedPoints();
   void Progress(bool final_line);
   std::string StatusLine() const;
+  nlohmann::json DiskJson() const;  // the "disk" object of STATUS and STATS
   void PrintSummary(const std::optional<SnapshotEvent>& final_snapshot);
 
   DaemonOptions options_;
@@ -61,6 +63,7 @@ class DaemonImpl final : public MapQuery {
   std::vector<std::unique_ptr<PoseSource>> pose_sources_;
   std::unique_ptr<FrameQueue> frame_queue_;
   std::vector<std::unique_ptr<PoseQueue>> pose_queues_;
+  std::unique_ptr<MapStorage> storage_;  // before chunks_, which uses it
   std::unique_ptr<ChunkStore> chunks_;
   std::unique_ptr<RetiredSurfaceSink> sink_;
   std::unique_ptr<MapBuilder> builder_;

@@ -24,6 +24,14 @@ double SensorSeconds(const CoreCounters& c) {
 
 }  // namespace
 
+nlohmann::json DaemonImpl::DiskJson() const {
+  nlohmann::json disk = storage_->DiskStatus();
+  disk["chunks_written"] = chunks_->ChunksWritten();
+  disk["chunk_write_failures"] = chunks_->WriteFailures();
+  disk["frozen_triangles_at_start"] = storage_->FrozenTriangles();
+  return disk;
+}
+
 nlohmann::json DaemonImpl::Status() const {
   const CoreCounters& c = core_->Counters();
   const std::shared_ptr<const MapView> view = core_->View();
@@ -51,6 +59,7 @@ nlohmann::json DaemonImpl::Status() const {
     status["inputs"] = LiveSourceDetails(*live_);
     status["frames_rejected"] = c.frames_rejected.load();
   }
+  status["disk"] = DiskJson();
   const SnapshotStats snapshots = snapshots_->Stats();
   if (snapshots.last) {
     status["snapshot"] = {{"sequence", snapshots.last->sequence},
@@ -122,6 +131,7 @@ nlohmann::json DaemonImpl::Stats() const {
       {"snapshots", {{"written", snapshots.written}, {"failures", snapshots.failures}}},
       {"watchdog", {{"pings", notifier_.Pings()}, {"withheld", notifier_.Withheld()}}}};
   if (live_) stats["inputs"] = LiveSourceDetails(*live_);
+  stats["disk"] = DiskJson();
   return stats;
 }
 
@@ -133,7 +143,8 @@ std::string DaemonImpl::StatusLine() const {
                 state_.load(), static_cast<unsigned long long>(c.frames_processed.load()),
                 static_cast<unsigned long long>(c.points_total.load()),
                 static_cast<unsigned long long>(view->Triangles()), c.degrade_level.load());
-  return line;
+  const std::string disk = storage_->DiskStatusLine();
+  return disk.empty() ? std::string(line) : std::string(line) + ", " + disk;
 }
 
 void DaemonImpl::Progress(bool final_line) {

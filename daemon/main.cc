@@ -12,7 +12,7 @@ namespace {
 
 constexpr const char* kUsage =
     "Usage: edgecarved [--config FILE] [--replay PATH] [--state-dir DIR] [--socket PATH]\n"
-    "                  [--rate max|realtime] [--once]\n"
+    "                  [--rate max|realtime] [--once] [--resume | --new-map]\n"
     "       edgecarved --check-config FILE\n"
     "       edgecarved --help | --version\n"
     "\n"
@@ -23,6 +23,8 @@ constexpr const char* kUsage =
     "  --socket PATH        query socket, unless systemd passes one (default /run/edgecarve.sock)\n"
     "  --rate max|realtime  replay pacing: realtime (timestamps) or max (lossless, fast)\n"
     "  --once               exit after the replay with a final snapshot\n"
+    "  --resume             continue the state directory's map (default for live sources)\n"
+    "  --new-map            start a new map (default for a replay; older maps stay on disk)\n"
     "  --check-config FILE  validate a configuration file and exit (0 = valid)\n";
 
 int Usage(const char* problem) {
@@ -36,6 +38,7 @@ int main(int argc, char** argv) {
   using edgecarve::DaemonOptions;
   std::string config_path, replay, state_dir, socket, rate, check;
   bool once = false;
+  std::string resume;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     std::string value;
@@ -56,6 +59,10 @@ int main(int argc, char** argv) {
       return 0;
     } else if (arg == "--once") {
       once = true;
+    } else if (arg == "--resume" || arg == "--new-map") {
+      if (!resume.empty() && resume != arg)
+        return Usage("--resume and --new-map exclude each other");
+      resume = arg;
     } else if (arg == "--config") {
       config_path = value;
     } else if (arg == "--replay") {
@@ -101,6 +108,8 @@ int main(int argc, char** argv) {
   } else if (!rate.empty()) {
     return Usage("--rate must be max or realtime");
   }
+  if (resume == "--resume") options.map.resume = edgecarve::ResumeMode::kAlways;
+  if (resume == "--new-map") options.map.resume = edgecarve::ResumeMode::kNever;
   if (once && options.sources.replay.path.empty()) return Usage("--once needs a replay");
   // A replay replaces the live sources entirely.
   if (const std::string reason = options.Check(); !reason.empty()) {

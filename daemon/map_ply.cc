@@ -1,5 +1,6 @@
 #include "daemon/map_ply.h"
 
+#include <algorithm>
 #include <cstring>
 #include <sstream>
 
@@ -36,6 +37,19 @@ std::shared_ptr<const TriangleMesh> Load(const RetiredChunk& chunk) {
 
 std::uint64_t HeaderBytes(const PlyMetadata& metadata) {
   return Header(metadata, 0, 0).size() + 40;  // + room for the digits of the counts
+}
+
+// False when no triangle of a tiled piece can have its centroid within the
+// crop: the horizontal distance from the centre to the tile's square
+// exceeds the radius.
+bool TileMayIntersect(const RetiredChunk& chunk, const MapCrop& crop) {
+  if (!chunk.has_tile || chunk.tile_m <= 0.0) return true;
+  const double a = crop.center.x();
+  const double b = chunk.tile_xz ? crop.center.z() : crop.center.y();
+  const double a0 = chunk.tile_x * chunk.tile_m, b0 = chunk.tile_y * chunk.tile_m;
+  const double da = std::max({a0 - a, 0.0, a - (a0 + chunk.tile_m)});
+  const double db = std::max({b0 - b, 0.0, b - (b0 + chunk.tile_m)});
+  return da * da + db * db <= crop.radius_m * crop.radius_m;
 }
 
 void AppendCropped(const TriangleMesh& mesh, const MapCrop& crop, TriangleMesh* out) {
@@ -114,7 +128,10 @@ std::optional<std::string> EncodeMapPly(const MapView& view, const PlyMetadata& 
                                         std::int64_t max_bytes) {
   if (crop) {
     TriangleMesh part;
-    for (const auto& chunk : view.retired) AppendCropped(*Load(*chunk), *crop, &part);
+    for (const auto& chunk : view.retired) {
+      if (!TileMayIntersect(*chunk, *crop)) continue;  // not read at all
+      AppendCropped(*Load(*chunk), *crop, &part);
+    }
     AppendCropped(*view.live, *crop, &part);
     const std::uint64_t bytes =
         HeaderBytes(metadata) + part.vertices.size() * 12 + part.triangles.size() * 13;

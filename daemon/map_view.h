@@ -18,15 +18,24 @@
 
 namespace edgecarve {
 
-// One frozen piece of surface. On disk once written (a binary PLY in the
-// state directory); until then, or while a reader holds this entry, also in
-// memory.
+// One frozen piece of surface. Retired by the back-end, it is held in
+// memory (one entry per chunk) until the snapshot thread has stored it; then
+// it is replaced by one entry per tile piece, only on disk (a binary PLY in
+// the state directory, named by the journal), which is also what earlier runs
+// of the map contribute.
 struct RetiredChunk {
-  std::uint64_t index = 0;
-  std::filesystem::path path;                // set once the file is complete
+  std::uint64_t index = 0;                   // chunk number within its run
+  std::filesystem::path path;                // set once the file is durable
   std::shared_ptr<const TriangleMesh> mesh;  // null once only on disk
   std::uint64_t vertices = 0;
   std::uint64_t triangles = 0;
+  // The tile (horizontal square of tile_m, see daemon/state/map_state.h)
+  // every triangle's centroid lies in, for pieces on disk; lets a crop skip
+  // the files of tiles far from its centre.
+  bool has_tile = false;
+  std::int32_t tile_x = 0, tile_y = 0;
+  double tile_m = 0.0;
+  bool tile_xz = false;  // the tile's second axis is z (kitti_odometry frame)
 };
 
 struct MapView {

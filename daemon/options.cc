@@ -68,6 +68,19 @@ std::string ExtrinsicOptions::Check() const {
 
 std::string ReplayOptions::Check() const {
   if (camera_index < 0 || camera_index > 3) return "camera_index must be in [0, 3]";
+  if (!(Finite(time_scale) && time_scale >= 0.01 && time_scale <= 1000.0)) {
+    return "time_scale must be in [0.01, 1000]";
+  }
+  if (anchor_realtime_ns < 0) return "anchor_realtime_ns must be >= 0";
+  return {};
+}
+
+std::string MapOptions::Check() const {
+  if (!(Finite(tile_m) && tile_m >= 1.0 && tile_m <= 100000.0)) {
+    return "tile_m must be in [1, 100000]";
+  }
+  if (disk_budget_mb < 0) return "disk_budget_mb must be >= 0";
+  if (min_free_mb < 0) return "min_free_mb must be >= 0";
   return {};
 }
 
@@ -180,6 +193,7 @@ std::string DaemonOptions::Check() const {
   if (auto r = log.Check(); !r.empty()) return "log." + r;
   if (auto r = server.Check(); !r.empty()) return "server." + r;
   if (auto r = snapshots.Check(); !r.empty()) return "snapshots." + r;
+  if (auto r = map.Check(); !r.empty()) return "map." + r;
   if (auto r = sources.Check(); !r.empty()) return "sources." + r;
   if (auto r = budget.Check(); !r.empty()) return "budget." + r;
   if (auto r = debug.Check(); !r.empty()) return "debug." + r;

@@ -75,6 +75,14 @@ struct ReplayOptions {
   // (binary PLY, world frame, vertices only) when the replay ends. Kept in
   // memory until then (about 28 bytes a point), so replay only.
   bool write_points = true;
+  // Live-like replay (rate realtime): sensor seconds per wall second, so a
+  // long drive can be replayed faster than real time with the same pacing.
+  double time_scale = 1.0;
+  // CLOCK_REALTIME instant (ns) at which the drive's first record is due; 0 =
+  // when the replay opens. With a fixed anchor a restarted daemon joins the
+  // drive where it is "now" (records already due are skipped, as a live
+  // camera would not have delivered them), like the live inputs of a vehicle.
+  std::int64_t anchor_realtime_ns = 0;
 
   std::string Check() const;
 };
@@ -197,11 +205,33 @@ struct DebugOptions {
   std::string Check() const;
 };
 
+// Whether a start continues the map of the state directory.
+enum class ResumeMode {
+  kAuto,    // live sources resume, a replay starts a new map
+  kAlways,  // resume (a replay whose origin or frame differs still starts a new one)
+  kNever,   // always a new map (the older ones stay on disk)
+};
+
+// The map on disk (docs/DAEMON.md, "State directory").
+struct MapOptions {
+  ResumeMode resume = ResumeMode::kAuto;
+  double tile_m = 100.0;  // side of the square tiles frozen surface is stored in, metres
+  // Disk budget of the state directory; when reached, new frozen chunks are
+  // not stored (counted, logged, in STATUS) and nothing is deleted. 0 = none.
+  std::int64_t disk_budget_mb = 0;
+  // The budget also counts as reached while the file system has less free
+  // space than this, MiB.
+  std::int64_t min_free_mb = 64;
+
+  std::string Check() const;
+};
+
 struct DaemonOptions {
   std::string state_dir = "/var/lib/edgecarve";  // snapshots, retired surface chunks
   LogOptions log;
   ServerOptions server;
   SnapshotOptions snapshots;
+  MapOptions map;
   SourceOptions sources;
   BudgetOptions budget;
   DebugOptions debug;

@@ -11,8 +11,8 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
-#include "daemon/atomic_file.h"
 #include "daemon/map_ply.h"
+#include "daemon/state/atomic_file.h"
 
 namespace edgecarve {
 namespace {
@@ -65,6 +65,8 @@ SnapshotWriter::SnapshotWriter(std::filesystem::path dir, const SnapshotOptions&
                                 << " (left by a process that died while writing)";
     }
   }
+  // Rotation applies to this run's snapshots only: earlier runs' stay.
+  first_sequence_ = next_sequence_;
 }
 
 SnapshotWriter::~SnapshotWriter() { Stop(); }
@@ -152,11 +154,37 @@ std::optional<SnapshotEvent> SnapshotWriter::WriteOne(const MapView& view) {
   event.frames = view.frames;
   event.vertices = view.Vertices();
   event.triangles = view.Triangles();
+  // The snapshot holds the live part only: the frozen surface is already on
+  // disk, named by the journal, so a snapshot costs what the live part costs.
+  MapView live_part;
+  live_part.live = view.live;
+  live_part.origin = view.origin;
+  live_part.frame = view.frame;
+  live_part.time_ns = view.time_ns;
+  live_part.frames = view.frames;
+  event.vertices = live_part.Vertices();
+  event.triangles = live_part.Triangles();
+  MapStorage* storage = chunks_ != nullptr ? chunks_->Storage() : nullptr;
   try {
-    const PlyMetadata metadata = MapMetadata(view, event.sequence);
-    WriteFileAtomically(event.path, [&](std::ostream& out) { WriteMapPly(view, metadata, out); });
-    ReplaceSymlinkAtomically(LatestPath(), event.path.filename().string());
+    PlyMetadata metadata = MapMetadata(view, event.sequence);
+    if (storage != nullptr) {
+      metadata.extra_comments.push_back("edgecarve live map " + std::to_string(storage->Map().map) +
+                                        " run " + std::to_string(storage->Run()));
+    }
+    WriteFileAtomically(event.path,
+                        [&](std::ostream& out) { WriteMapPly(live_part, metadata, out); });
     event.bytes = std::filesystem::file_size(event.path);
+    if (storage != nullptr) {
+      storage->AddBytes(static_cast<std::int64_t>(event.bytes));
+      LiveRecord record;
+      record.run = storage->Run();
+      record.sequence = event.sequence;
+      record.file = event.path.filename().string();
+      record.triangles = event.triangles;
+      // Named only once durable; from here on a restart freezes this surface.
+      storage->Journal().Append({LiveSnapshotRecord(storage->Map().map, record)});
+    }
+    ReplaceSymlinkAtomically(LatestPath(), event.path.filename().string());
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.failures;
@@ -185,13 +213,17 @@ void SnapshotWriter::Prune() {
   std::error_code error;
   for (const auto& entry : std::filesystem::directory_iterator(dir_, error)) {
     const std::uint64_t n = SnapshotNumber(entry.path().filename());
-    if (n > 0) numbered.emplace_back(n, entry.path());
+    if (n >= first_sequence_) numbered.emplace_back(n, entry.path());
   }
   std::sort(numbered.begin(), numbered.end());
   const std::size_t keep = static_cast<std::size_t>(options_.keep);
   if (numbered.size() <= keep) return;
+  MapStorage* storage = chunks_ != nullptr ? chunks_->Storage() : nullptr;
   for (std::size_t i = 0; i + keep < numbered.size(); ++i) {
-    std::filesystem::remove(numbered[i].second, error);
+    const auto bytes = std::filesystem::file_size(numbered[i].second, error);
+    if (std::filesystem::remove(numbered[i].second, error) && storage != nullptr) {
+      storage->AddBytes(-static_cast<std::int64_t>(bytes));
+    }
   }
   try {
     SyncDirectory(dir_);

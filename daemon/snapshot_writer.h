@@ -1,9 +1,13 @@
 // Writes map snapshots from its own low-priority thread.
 //
 // Every `period_s` (when the map changed), on Request() and on WriteNow(),
-// the latest published MapView is written as "<dir>/mesh-NNNNNN.ply"
-// (atomically, see atomic_file.h), the symlink "<dir>/latest.ply" is pointed
-// at it and numbered snapshots beyond the newest `keep` are deleted. Numbers
+// the live part of the latest published MapView is written as
+// "<dir>/mesh-NNNNNN.ply" (atomically, see daemon/state/atomic_file.h), named
+// in the journal (a "live" record: a restart freezes it), the symlink
+// "<dir>/latest.ply" is pointed at it, and this run's numbered snapshots
+// beyond the newest `keep` are deleted (earlier runs' are never touched).
+// The frozen surface is not rewritten: it is already on disk in tiles, so a
+// snapshot costs time and bytes proportional to the live part. Numbers
 // continue after the highest one already in the directory, so a restart
 // never overwrites a map. The thread also writes the retired chunks the core
 // handed to the ChunkStore. The core is never blocked: it only publishes an
@@ -84,6 +88,7 @@ class SnapshotWriter {
   bool requested_ = false;
   bool stop_ = false;
   std::uint64_t next_sequence_ = 1;
+  std::uint64_t first_sequence_ = 1;  // this run's first number (rotation stays above it)
   std::uint64_t last_version_ = UINT64_MAX;
   SnapshotStats stats_;
   std::mutex write_mutex_;  // one snapshot at a time (thread vs. WriteNow)

@@ -9,6 +9,14 @@
 #include "drivers/replay/kitti_raw.h"
 
 namespace edgecarve {
+
+namespace {
+// With a fixed anchor (ReplayClock), records due longer ago than this are
+// skipped: a restarted daemon joins the drive where it is now.
+constexpr DurationNs kMissedFrameNs = 500 * kNanosPerMilli;
+constexpr DurationNs kMissedPoseNs = 1000 * kNanosPerMilli;
+}  // namespace
+
 namespace fs = std::filesystem;
 namespace {
 
@@ -146,8 +154,18 @@ std::unique_ptr<ReplayDataset> OpenReplayDataset(const fs::path& path) {
 
 DurationNs ReplayClock::TimeUntilDue(TimestampNs recorded_time) {
   if (rate_ == ReplayRate::kMax) return 0;
-  std::call_once(anchor_once_, [this] { wall_anchor_ = MonotonicNowNs(); });
-  return wall_anchor_ + (recorded_time - first_recorded_time_) - MonotonicNowNs();
+  std::call_once(anchor_once_, [this] {
+    wall_anchor_ = MonotonicNowNs();
+    if (anchor_realtime_ns_ > 0) wall_anchor_ -= RealtimeNowNs() - anchor_realtime_ns_;
+  });
+  const auto offset = static_cast<DurationNs>(
+      static_cast<double>(recorded_time - first_recorded_time_) / time_scale_);
+  return wall_anchor_ + offset - MonotonicNowNs();
+}
+
+bool ReplayClock::Missed(TimestampNs recorded_time, DurationNs late_ns) {
+  if (rate_ == ReplayRate::kMax || anchor_realtime_ns_ <= 0) return false;
+  return TimeUntilDue(recorded_time) < -late_ns;
 }
 
 bool ReplayClock::WaitUntilDue(TimestampNs recorded_time, DurationNs timeout_ns,
@@ -198,6 +216,10 @@ ReadStatus ReplayCameraSource::Read(Frame* frame, DurationNs timeout_ns) {
   if (state_ != State::kStreaming) return ReadStatus::kLost;
   while (next_ < dataset_->NumFrames()) {
     const TimestampNs t = dataset_->FrameTime(next_);
+    if (clock_->Missed(t, kMissedFrameNs)) {  // a live camera would not deliver it now
+      ++next_;
+      continue;
+    }
     if (!clock_->WaitUntilDue(t, timeout_ns, stop_)) return ReadStatus::kTimeout;
     const std::size_t index = next_++;
     try {
@@ -236,6 +258,7 @@ void ReplayPoseSource::Stop() {
 ReadStatus ReplayPoseSource::Read(PoseSample* sample, DurationNs timeout_ns) {
   if (!started_) return ReadStatus::kLost;
   const auto& poses = dataset_->VehiclePoses();
+  while (next_ < poses.size() && clock_->Missed(poses[next_].time_ns, kMissedPoseNs)) ++next_;
   if (next_ >= poses.size()) return ReadStatus::kEndOfStream;
   if (!clock_->WaitUntilDue(poses[next_].time_ns, timeout_ns, stop_)) return ReadStatus::kTimeout;
   *sample = poses[next_++];

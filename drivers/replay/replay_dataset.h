@@ -63,8 +63,18 @@ enum class ReplayRate {
 // at the earliest recorded time so sources stay in step. Thread-safe.
 class ReplayClock {
  public:
-  ReplayClock(ReplayRate rate, TimestampNs first_recorded_time)
-      : rate_(rate), first_recorded_time_(first_recorded_time) {}
+  // `time_scale`: recorded seconds per wall second (kRealtime only).
+  // `anchor_realtime_ns` > 0: the CLOCK_REALTIME instant at which
+  // `first_recorded_time` is due, so that several processes (a daemon and
+  // its restarts) share one timeline; records already late by more than
+  // Late() are then skipped by the sources, as a live sensor would not have
+  // delivered them. 0: the first call anchors the timeline at "now".
+  ReplayClock(ReplayRate rate, TimestampNs first_recorded_time, double time_scale = 1.0,
+              TimestampNs anchor_realtime_ns = 0)
+      : rate_(rate),
+        first_recorded_time_(first_recorded_time),
+        time_scale_(time_scale > 0.0 ? time_scale : 1.0),
+        anchor_realtime_ns_(anchor_realtime_ns) {}
 
   ReplayRate Rate() const { return rate_; }
   // Wall time left until `recorded_time` is due (<= 0: due now); always 0
@@ -74,10 +84,15 @@ class ReplayClock {
   // true (checked every 10 ms). True when due.
   bool WaitUntilDue(TimestampNs recorded_time, DurationNs timeout_ns,
                     const std::atomic<bool>& stop);
+  // With a fixed anchor: true when the record was due more than `late_ns`
+  // of wall time ago (the sources skip it).
+  bool Missed(TimestampNs recorded_time, DurationNs late_ns);
 
  private:
   const ReplayRate rate_;
   const TimestampNs first_recorded_time_;
+  const double time_scale_;
+  const TimestampNs anchor_realtime_ns_;
   std::once_flag anchor_once_;
   TimestampNs wall_anchor_ = 0;  // monotonic ns of first_recorded_time_
 };

@@ -12,3 +12,4 @@ edgecarve_add_test(NAME daemon/systemd_units SRCS systemd_units_test.cc LINK edg
 target_compile_definitions(test_daemon_systemd_units PRIVATE
   EDGECARVE_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(test_daemon_systemd_units edgecarved edgecarvectl)
+edgecarve_add_test(NAME daemon/state SRCS state_test.cc LINK edgecarve_daemon)

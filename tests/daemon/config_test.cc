@@ -358,6 +358,7 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
       {daemon, "LogOptions", "log", {}},
       {daemon, "ServerOptions", "server", {}},
       {daemon, "SnapshotOptions", "snapshots", {}},
+      {daemon, "MapOptions", "map", {}},
       {daemon, "SourceOptions", "sources", {}},
       {daemon, "ReplayOptions", "sources.replay", {}},
       {daemon, "LiveCameraOptions", "sources.camera", {}},

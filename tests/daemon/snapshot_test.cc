@@ -8,10 +8,11 @@
 #include "core/common/error.h"
 #include "core/mesh/mesh_topology.h"
 #include "core/mesh/ply.h"
-#include "daemon/atomic_file.h"
 #include "daemon/chunk_store.h"
 #include "daemon/map_ply.h"
+#include "daemon/map_storage.h"
 #include "daemon/snapshot_writer.h"
+#include "daemon/state/atomic_file.h"
 #include "tests/common/test_meshes.h"
 #include "tests/common/test_support.h"
 
@@ -21,6 +22,14 @@ namespace {
 using testing::Tetrahedron;
 
 namespace fs = std::filesystem;
+
+std::unique_ptr<MapStorage> OpenStorage(const fs::path& dir) {
+  MapOptions options;
+  options.min_free_mb = 0;
+  MapInfo wanted;
+  wanted.origin = GeoOrigin{48.1, 11.5, 519.0, true};
+  return MapStorage::Open(dir, options, wanted, /*resume=*/false, /*adopt_origin=*/false, "test");
+}
 
 std::shared_ptr<MapView> ViewOf(const TriangleMesh& live, std::uint64_t version) {
   auto view = std::make_shared<MapView>();
@@ -70,13 +79,14 @@ TEST(AtomicFileTest, SymlinkIsReplaced) {
 
 TEST(MapPlyTest, RetiredChunksAndLiveMeshFormOneManifoldFile) {
   testing::TempDir dir;
-  ChunkStore store(dir / "retired");
+  const auto storage = OpenStorage(dir.path());
+  ChunkStore store(storage.get());
   store.Append(Tetrahedron({10, 0, 0}));
   store.Append(Tetrahedron({20, 0, 0}));
   EXPECT_EQ(store.PendingChunks(), 2U);
   EXPECT_EQ(store.WritePending(), 2);
   EXPECT_EQ(store.PendingChunks(), 0U);
-  EXPECT_TRUE(fs::exists(dir / "retired" / "chunk-000001.ply"));
+  EXPECT_TRUE(fs::exists(dir / "tiles" / "+0000_+0000" / "m000001-r000001-c000001.ply"));
   auto view = ViewOf(Tetrahedron({0, 0, 0}), 1);
   view->retired = store.Chunks();
   ASSERT_EQ(view->retired.size(), 2U);
@@ -153,7 +163,8 @@ TEST(SnapshotWriterTest, KeepsTheLastKWithAStableLatestName) {
 TEST(SnapshotWriterTest, PeriodicAndRequestedSnapshotsFromItsThread) {
   testing::TempDir dir;
   std::atomic<std::uint64_t> version{1};
-  ChunkStore chunks(dir / "retired");
+  const auto storage = OpenStorage(dir.path());
+  ChunkStore chunks(storage.get());
   SnapshotOptions options;
   options.period_s = 0.2;
   options.keep = 50;

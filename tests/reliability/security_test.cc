@@ -140,8 +140,13 @@ TEST_F(SecurityTest, NoRequestNamesAFileOrWritesOutsideTheStateDirectory) {
   // And inside it only its own kinds of files.
   for (const auto& entry : fs::recursive_directory_iterator(dir_ / "state")) {
     const std::string name = entry.path().filename().string();
+    // Frozen surface: tiles/<X>_<Y>/m<map>-r<run>-c<chunk>.ply (docs/DAEMON.md).
+    const fs::path parent = entry.path().parent_path();
+    const bool tile_dir = parent.filename() == "tiles" && entry.is_directory();
+    const bool piece = parent.parent_path().filename() == "tiles" && name.rfind("m", 0) == 0;
     const bool known = name.rfind("mesh-", 0) == 0 || name == "latest.ply" ||
-                       name == "points.ply" || name == "retired" || name.rfind("chunk-", 0) == 0;
+                       name == "points.ply" || name == "journal" || name == "tiles" || tile_dir ||
+                       piece;
     EXPECT_TRUE(known) << entry.path();
   }
 }

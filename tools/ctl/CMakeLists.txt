@@ -3,6 +3,6 @@ target_include_directories(edgecarve_query_client PUBLIC "${PROJECT_SOURCE_DIR}"
 target_link_libraries(edgecarve_query_client PUBLIC edgecarve_common)
 edgecarve_target_defaults(edgecarve_query_client)
 
-edgecarve_add_executable(NAME edgecarvectl SRCS main.cc
-  LINK edgecarve_query_client nlohmann_json::nlohmann_json)
+edgecarve_add_executable(NAME edgecarvectl SRCS main.cc export_command.cc
+  LINK edgecarve_query_client edgecarve_state nlohmann_json::nlohmann_json)
 install(TARGETS edgecarvectl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT daemon)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/common/error.h"
+#include "tools/ctl/export_command.h"
 #include "tools/ctl/query_client.h"
 
 namespace {
@@ -24,6 +25,9 @@ constexpr const char* kUsage =
     "  snapshot                   ask for a snapshot now\n"
     "  watch [-n COUNT] [-x SECONDS]\n"
     "                             print SNAPSHOT events as they happen\n"
+    "  export -o FILE [--state-dir DIR] [--map N] [--run N]\n"
+    "                             the state directory's whole map as binary PLY, offline\n"
+    "                             (edgecarvectl export --help)\n"
     "\n"
     "Options:\n"
     "  --socket PATH              default $EDGECARVE_SOCKET, else /run/edgecarve.sock\n"
@@ -53,6 +57,10 @@ nlohmann::json Reply(edgecarve::QueryClient& client, edgecarve::DurationNs timeo
 }  // namespace
 
 int main(int argc, char** argv) {
+  // export reads a state directory, not the socket: its own options.
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "export") return edgecarve::RunExportCommand(argc, argv);
+  }
   std::string socket_path = "/run/edgecarve.sock";
   if (const char* env = std::getenv("EDGECARVE_SOCKET"); env != nullptr && *env != '\0') {
     socket_path = env;

@@ -1,4 +1,4 @@
-#include "daemon/atomic_file.h"
+#include "daemon/state/atomic_file.h"
 
 #include <fcntl.h>
 #include <unistd.h>

@@ -1,0 +1,193 @@
+#include "daemon/map_storage.h"
+
+#include <sys/statvfs.h>
+
+#include <cmath>
+
+#include "core/common/error.h"
+#include "core/common/log.h"
+#include "core/common/time.h"
+#include "core/mesh/ply.h"
+
+namespace edgecarve {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::int64_t kMiB = 1 << 20;
+constexpr DurationNs kFreeSpaceCheckNs = kNanosPerSecond;
+
+bool SameOrigin(const GeoOrigin& a, const GeoOrigin& b) {
+  if (a.valid != b.valid) return false;
+  if (!a.valid) return true;
+  return std::abs(a.latitude_deg - b.latitude_deg) < 1e-9 &&
+         std::abs(a.longitude_deg - b.longitude_deg) < 1e-9 &&
+         std::abs(a.altitude_m - b.altitude_m) < 1e-6;
+}
+
+std::int64_t DirectoryBytes(const fs::path& dir) {
+  std::int64_t bytes = 0;
+  std::error_code error;
+  for (auto it = fs::recursive_directory_iterator(dir, error);
+       !error && it != fs::recursive_directory_iterator(); it.increment(error)) {
+    std::error_code e;
+    if (it->is_regular_file(e)) bytes += static_cast<std::int64_t>(it->file_size(e));
+  }
+  return bytes;
+}
+
+}  // namespace
+
+MapStorage::MapStorage(fs::path dir, const MapOptions& options)
+    : dir_(std::move(dir)), options_(options) {}
+
+std::unique_ptr<MapStorage> MapStorage::Open(const fs::path& dir, const MapOptions& options,
+                                             const MapInfo& wanted, bool resume, bool adopt_origin,
+                                             const std::string& source) {
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error) throw InputError(dir.string(), "cannot create directory: " + error.message());
+  std::unique_ptr<MapStorage> storage(new MapStorage(dir, options));
+  const StateDirectory state = LoadStateDirectory(dir);
+  storage->journal_ = std::make_unique<StateJournal>(dir);
+  const MapState* newest = FindMap(state, 0);
+  if (resume && newest != nullptr) {
+    const bool same_frame = newest->info.frame == wanted.frame;
+    const bool same_origin = SameOrigin(newest->info.origin, wanted.origin);
+    if (same_frame && (same_origin || adopt_origin)) {
+      storage->resumed_ = true;
+      if (!same_origin) {
+        EC_LOG(kWarning, "state") << "the map's origin " << newest->info.origin.latitude_deg << ", "
+                                  << newest->info.origin.longitude_deg << ", "
+                                  << newest->info.origin.altitude_m
+                                  << " is kept; the configured origin is not used";
+      }
+    } else {
+      EC_LOG(kWarning, "state") << "not resuming map " << newest->info.map << ": its "
+                                << (same_frame ? "origin" : "frame")
+                                << " differs from the source's; starting a new map";
+    }
+  }
+  storage->run_ = state.next_run;
+  std::vector<nlohmann::json> start;
+  if (storage->resumed_) {
+    storage->map_ = newest->info;
+    storage->frozen_ = newest->pieces;
+  } else {
+    storage->map_ = wanted;
+    storage->map_.map = state.next_map;
+    storage->map_.tile_m = options.tile_m;
+    start.push_back(MapRecord(storage->map_));
+  }
+  start.push_back(RunRecord(storage->map_.map, storage->run_, source, storage->resumed_));
+  storage->journal_->Append(start);
+
+  if (storage->resumed_) {
+    // Freeze the live surface of earlier runs (a crash leaves it only in
+    // their last live snapshot). Later freezes see the earlier ones' pieces.
+    MapState map = *newest;
+    for (std::uint64_t earlier : newest->runs) {
+      if (map.frozen_runs.count(earlier) > 0 || map.last_live.count(earlier) == 0) continue;
+      TriangleMesh surface;
+      try {
+        surface = UnfrozenLiveSurface(dir, map, earlier);
+      } catch (const InputError& e) {
+        EC_LOG(kError, "state") << "live snapshot of run " << earlier
+                                << " unreadable, not frozen: " << e.what();
+        continue;
+      }
+      const std::uint64_t chunk = storage->first_chunk_++;
+      std::vector<FrozenPiece> pieces;
+      std::vector<nlohmann::json> records =
+          WriteChunkPieces(dir, storage->map_, storage->run_, earlier, chunk, surface, &pieces);
+      if (records.empty()) {
+        records.push_back({{"type", "chunk"},
+                           {"map", storage->map_.map},
+                           {"run", storage->run_},
+                           {"chunk", chunk},
+                           {"pieces", 0}});
+      }
+      records.back()["freezes"] = {earlier};
+      storage->journal_->Append(records);
+      map.frozen_runs.insert(earlier);
+      for (const auto& p : pieces) {
+        map.pieces.push_back(p);
+        storage->frozen_.push_back(p);
+      }
+      EC_LOG(kInfo, "state") << "froze the live surface of run " << earlier << ": "
+                             << surface.triangles.size() << " triangles in " << pieces.size()
+                             << " tile piece(s)";
+    }
+  }
+  storage->used_bytes_ = DirectoryBytes(dir);
+  EC_LOG(kInfo, "state") << (storage->resumed_ ? "resuming map " : "new map ") << storage->map_.map
+                         << " as run " << storage->run_ << " in " << dir.string() << ": "
+                         << storage->frozen_.size() << " frozen tile pieces, "
+                         << storage->FrozenTriangles() << " triangles, "
+                         << storage->used_bytes_.load() / kMiB << " MiB"
+                         << (state.bad_records > 0 ? " (torn journal tail ignored)" : "");
+  return storage;
+}
+
+std::uint64_t MapStorage::FrozenTriangles() const {
+  std::uint64_t n = 0;
+  for (const auto& p : frozen_) n += p.triangles;
+  return n;
+}
+
+bool MapStorage::BudgetReached() {
+  std::lock_guard<std::mutex> lock(check_mutex_);
+  const TimestampNs now = MonotonicNowNs();
+  if (now - last_check_ns_ >= kFreeSpaceCheckNs || last_check_ns_ == 0) {
+    last_check_ns_ = now;
+    struct statvfs fs_stats {};
+    if (::statvfs(dir_.c_str(), &fs_stats) == 0) {
+      free_bytes_ = static_cast<std::int64_t>(fs_stats.f_bavail) *
+                    static_cast<std::int64_t>(fs_stats.f_frsize);
+    }
+  }
+  const bool over_budget =
+      options_.disk_budget_mb > 0 && used_bytes_.load() >= options_.disk_budget_mb * kMiB;
+  const bool low_space =
+      free_bytes_.load() >= 0 && free_bytes_.load() < options_.min_free_mb * kMiB;
+  const bool reached = over_budget || low_space;
+  if (reached != reached_.load()) {
+    reached_ = reached;
+    if (reached) {
+      EC_LOG(kWarning, "state") << "disk budget reached (" << used_bytes_.load() / kMiB
+                                << " MiB used, budget " << options_.disk_budget_mb << " MiB, "
+                                << free_bytes_.load() / kMiB << " MiB free, minimum "
+                                << options_.min_free_mb
+                                << " MiB): new frozen surface is not stored; nothing is deleted";
+    } else {
+      EC_LOG(kInfo, "state") << "disk budget no longer reached: storing frozen surface again";
+    }
+  }
+  return reached;
+}
+
+void MapStorage::CountNotStored(std::uint64_t triangles) {
+  chunks_not_stored_.fetch_add(1);
+  triangles_not_stored_.fetch_add(triangles);
+}
+
+nlohmann::json MapStorage::DiskStatus() const {
+  return {{"map", map_.map},
+          {"run", run_},
+          {"resumed", resumed_},
+          {"used_bytes", used_bytes_.load()},
+          {"budget_bytes", options_.disk_budget_mb * kMiB},
+          {"free_bytes", free_bytes_.load()},
+          {"min_free_bytes", options_.min_free_mb * kMiB},
+          {"budget_reached", reached_.load()},
+          {"chunks_not_stored", chunks_not_stored_.load()},
+          {"triangles_not_stored", triangles_not_stored_.load()},
+          {"journal_bytes", journal_ ? journal_->Bytes() : 0}};
+}
+
+std::string MapStorage::DiskStatusLine() const {
+  if (!reached_.load()) return {};
+  return "disk budget reached, " + std::to_string(chunks_not_stored_.load()) + " chunks not stored";
+}
+
+}  // namespace edgecarve

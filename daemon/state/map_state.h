@@ -1,0 +1,132 @@
+// The map of a state directory as its journal (journal.h) describes it, and
+// the files that hold it: frozen surface in fixed tiles of the local frame,
+// live snapshots of each run. docs/DAEMON.md ("State directory") documents
+// the layout and the resume rules.
+//
+// A state directory holds maps; a map has one geodetic origin and frame
+// (persisted by its "map" record) and one or more runs (daemon starts).
+// Within a map, frozen surface is stored as pieces: the part of one retired
+// chunk inside one tile, "tiles/<X>_<Y>/m<map>-r<run>-c<chunk>.ply", a binary
+// PLY whose header carries the origin, frame, tile index and tile size. A
+// chunk counts only once its "chunk" record follows all its "piece" records.
+// Chunk 0 of a run holds the live surface of earlier runs of the map that
+// was never retired (their last live snapshot), frozen when the run starts.
+// Functions here throw InputError (path + reason) on I/O failures.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/common/geo.h"
+#include "core/mesh/triangle_mesh.h"
+
+namespace edgecarve {
+
+struct TileKey {
+  std::int32_t x = 0;
+  std::int32_t y = 0;
+  auto operator<=>(const TileKey&) const = default;
+};
+
+struct MapInfo {
+  std::uint64_t map = 0;  // 0: none
+  GeoOrigin origin;
+  std::string frame = "enu";
+  double tile_m = 100.0;
+};
+
+// The tile of a point: floor(a / tile_m), floor(b / tile_m) of the frame's
+// horizontal axes (x, y for "enu"; x, z for "kitti_odometry", whose y is
+// vertical).
+TileKey TileOf(const Eigen::Vector3d& point_in_world, const MapInfo& map);
+// The triangles of `mesh` by the tile of their centroid (vertices copied).
+std::map<TileKey, TriangleMesh> SplitByTile(const TriangleMesh& mesh, const MapInfo& map);
+
+struct FrozenPiece {
+  std::uint64_t run = 0;          // the run that wrote it
+  std::uint64_t surface_run = 0;  // the run whose surface it is (differs for chunk 0)
+  std::uint64_t chunk = 0;
+  TileKey tile;
+  std::string file;  // relative to the state directory
+  std::uint64_t vertices = 0;
+  std::uint64_t triangles = 0;
+};
+
+struct LiveRecord {
+  std::uint64_t run = 0;
+  std::uint64_t sequence = 0;
+  std::string file;  // relative to the state directory
+  std::uint64_t triangles = 0;
+};
+
+struct MapState {
+  MapInfo info;
+  std::vector<std::uint64_t> runs;                // in start order
+  std::vector<FrozenPiece> pieces;                // of complete chunks, in journal order
+  std::map<std::uint64_t, LiveRecord> last_live;  // newest live snapshot of each run
+  std::set<std::uint64_t> frozen_runs;            // runs whose live surface is in a chunk 0
+  std::uint64_t incomplete_pieces = 0;            // pieces without their chunk record
+};
+
+struct StateDirectory {
+  std::vector<MapState> maps;  // in creation order; back() is the newest
+  std::uint64_t next_map = 1;
+  std::uint64_t next_run = 1;
+  std::uint64_t next_sequence = 1;  // after every snapshot number the journal names
+  std::uint64_t bad_records = 0;    // torn tail, ignored
+};
+
+StateDirectory LoadStateDirectory(const std::filesystem::path& dir);
+// The map with that id, or the newest for 0; nullptr when there is none.
+const MapState* FindMap(const StateDirectory& state, std::uint64_t map);
+
+nlohmann::json MapRecord(const MapInfo& map);
+nlohmann::json RunRecord(std::uint64_t map, std::uint64_t run, const std::string& source,
+                         bool resumed);
+nlohmann::json LiveSnapshotRecord(std::uint64_t map, const LiveRecord& live);
+
+// Writes the pieces of one chunk durably (each file fsync'ed, renamed, its
+// directory fsync'ed; a new tile directory is fsync'ed into its parent) and
+// returns the journal records to append for it (pieces, then the chunk
+// record); `pieces` receives what was written. `surface_run` as in
+// FrozenPiece. An empty chunk gives no records.
+std::vector<nlohmann::json> WriteChunkPieces(const std::filesystem::path& dir, const MapInfo& map,
+                                             std::uint64_t run, std::uint64_t surface_run,
+                                             std::uint64_t chunk, const TriangleMesh& mesh,
+                                             std::vector<FrozenPiece>* pieces);
+
+// `mesh` without the triangles that frozen pieces of the map already hold
+// (same three vertex positions at float precision, any rotation); only the
+// pieces of tiles that `mesh` touches are read.
+TriangleMesh WithoutFrozenTriangles(const std::filesystem::path& dir, const MapState& map,
+                                    const TriangleMesh& mesh);
+
+// The live surface of `run` that no later run has frozen yet (its last live
+// snapshot minus what frozen pieces hold), empty when there is none.
+TriangleMesh UnfrozenLiveSurface(const std::filesystem::path& dir, const MapState& map,
+                                 std::uint64_t run);
+
+struct ExportSummary {
+  std::uint64_t map = 0;
+  std::uint64_t runs = 0;
+  std::uint64_t pieces = 0;
+  std::uint64_t live_snapshots = 0;  // unfrozen live surfaces included
+  std::uint64_t vertices = 0;
+  std::uint64_t triangles = 0;
+};
+
+// The whole map (every run, or only the surface of `run`) as one binary PLY
+// in the map's frame, vertices at the same position welded. Reads the files
+// offline; memory grows with the exported map.
+ExportSummary ExportMap(const std::filesystem::path& dir, std::uint64_t map,
+                        std::optional<std::uint64_t> run, std::ostream& out);
+
+}  // namespace edgecarve

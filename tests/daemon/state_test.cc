@@ -1,0 +1,221 @@
+// The state directory: journal (torn tails), tiles, resume and freezing of
+// an earlier run's live surface, never deleting, the disk budget, export.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/mesh/mesh_topology.h"
+#include "core/mesh/ply.h"
+#include "daemon/chunk_store.h"
+#include "daemon/map_storage.h"
+#include "daemon/snapshot_writer.h"
+#include "daemon/state/journal.h"
+#include "daemon/state/map_state.h"
+#include "tests/common/test_meshes.h"
+#include "tests/common/test_support.h"
+
+namespace edgecarve {
+namespace {
+
+using testing::Tetrahedron;
+namespace fs = std::filesystem;
+
+MapInfo Wanted() {
+  MapInfo wanted;
+  wanted.origin = GeoOrigin{48.1, 11.5, 519.0, true};
+  return wanted;
+}
+
+std::unique_ptr<MapStorage> Open(const fs::path& dir, bool resume, MapOptions options = {}) {
+  if (options.min_free_mb == MapOptions{}.min_free_mb) options.min_free_mb = 0;
+  return MapStorage::Open(dir, options, Wanted(), resume, /*adopt_origin=*/false, "test");
+}
+
+std::shared_ptr<const MapView> LiveView(const TriangleMesh& live, std::uint64_t version) {
+  auto view = std::make_shared<MapView>();
+  view->live = std::make_shared<const TriangleMesh>(live);
+  view->origin = Wanted().origin;
+  view->version = version;
+  return view;
+}
+
+TriangleMesh Export(const fs::path& dir, std::uint64_t map = 0,
+                    std::optional<std::uint64_t> run = std::nullopt,
+                    ExportSummary* summary = nullptr) {
+  std::ostringstream out;
+  const ExportSummary s = ExportMap(dir, map, run, out);
+  if (summary != nullptr) *summary = s;
+  std::istringstream in(out.str());
+  return ReadPly(in, "export");
+}
+
+// A mesh of two tetrahedra (8 triangles): tetra at `a` and at `b`.
+TriangleMesh Two(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  TriangleMesh mesh = Tetrahedron(a);
+  const TriangleMesh other = Tetrahedron(b);
+  const auto base = static_cast<std::uint32_t>(mesh.vertices.size());
+  for (const auto& v : other.vertices) mesh.vertices.push_back(v);
+  for (const auto& t : other.triangles)
+    mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  return mesh;
+}
+
+TEST(JournalTest, TornTailIsIgnoredKeptAndCutBeforeTheNextAppend) {
+  testing::TempDir dir;
+  {
+    StateJournal journal(dir.path());
+    journal.Append({{{"type", "a"}}, {{"type", "b"}}});
+  }
+  {
+    std::ofstream out(dir / "journal", std::ios::app | std::ios::binary);
+    out << JournalLine({{"type", "c"}}).substr(0, 10);  // power cut inside an append
+  }
+  JournalContents contents = ReadJournal(dir.path());
+  ASSERT_EQ(contents.records.size(), 2U);
+  EXPECT_EQ(contents.bad_records, 1U);
+  {
+    StateJournal journal(dir.path());
+    journal.Append({{{"type", "d"}}});
+  }
+  contents = ReadJournal(dir.path());
+  ASSERT_EQ(contents.records.size(), 3U);
+  EXPECT_EQ(contents.records[2]["type"], "d");
+  EXPECT_EQ(contents.bad_records, 0U);
+  bool kept = false;
+  for (const auto& e : fs::directory_iterator(dir.path())) {
+    kept |= e.path().filename().string().rfind("journal.torn-", 0) == 0;
+  }
+  EXPECT_TRUE(kept) << "the torn bytes are copied aside, not dropped";
+  // A flipped byte in a middle record ends the consistent prefix there.
+  std::ifstream in(dir / "journal", std::ios::binary);
+  std::string data((std::istreambuf_iterator<char>(in)), {});
+  data[3] ^= 1;
+  std::ofstream(dir / "journal", std::ios::binary | std::ios::trunc) << data;
+  EXPECT_EQ(ReadJournal(dir.path()).records.size(), 0U);
+}
+
+TEST(TileTest, TrianglesGoToTheTileOfTheirCentroid) {
+  MapInfo map;
+  map.tile_m = 100.0;
+  const auto parts = SplitByTile(Two({10, 10, 0}, {-150, 250, 3}), map);
+  ASSERT_EQ(parts.size(), 2U);
+  EXPECT_EQ(parts.begin()->first, (TileKey{-2, 2}));
+  EXPECT_EQ(parts.rbegin()->first, (TileKey{0, 0}));
+  EXPECT_EQ(parts.begin()->second.triangles.size(), 4U);
+  map.frame = "kitti_odometry";  // y is up: tiles over x and z
+  EXPECT_EQ(TileOf({50, -500, 250}, map), (TileKey{0, 2}));
+}
+
+// Run 1 stores a chunk and a live snapshot, then dies (no final snapshot).
+// Run 2 resumes: run 1's live surface becomes frozen, without the triangles
+// of the chunk retired after the snapshot; nothing is duplicated or lost.
+TEST(ResumeTest, ALaterRunFreezesTheLiveSurfaceOfAKilledRun) {
+  testing::TempDir dir;
+  const TriangleMesh live = Two({0, 0, 0}, {30, 0, 0});
+  {
+    auto storage = Open(dir.path(), false);
+    ChunkStore chunks(storage.get());
+    chunks.Append(Tetrahedron({250, 0, 0}));
+    std::shared_ptr<const MapView> view = LiveView(live, 1);
+    SnapshotOptions options;
+    options.period_s = 0;
+    SnapshotWriter writer(dir.path(), options, &chunks, [&] { return view; });
+    ASSERT_TRUE(writer.WriteNow().has_value());
+    // After the snapshot the tetrahedron at x = 30 retires: it is in the
+    // chunk and still in the last live snapshot.
+    chunks.Append(Tetrahedron({30, 0, 0}));
+    EXPECT_EQ(chunks.WritePending(), 1);
+  }  // killed: no final snapshot
+  ExportSummary summary;
+  TriangleMesh exported = Export(dir.path(), 0, std::nullopt, &summary);
+  EXPECT_EQ(exported.triangles.size(), 12U) << "3 tetrahedra, the shared one once";
+  EXPECT_EQ(summary.live_snapshots, 1U);
+
+  auto storage = Open(dir.path(), true);
+  EXPECT_TRUE(storage->Resumed());
+  EXPECT_EQ(storage->Run(), 2U);
+  EXPECT_EQ(storage->FirstChunk(), 2U);  // chunk 1 of run 2 holds run 1's live surface
+  EXPECT_EQ(storage->FrozenTriangles(), 12U);
+  ChunkStore chunks(storage.get());
+  EXPECT_EQ(chunks.Chunks().size(), 3U);  // two pieces of run 1, one frozen piece
+  chunks.Append(Tetrahedron({500, 0, 0}));
+  EXPECT_EQ(chunks.WritePending(), 1);
+  exported = Export(dir.path(), 0, std::nullopt, &summary);
+  EXPECT_EQ(exported.triangles.size(), 16U);
+  EXPECT_EQ(summary.live_snapshots, 0U);
+  const TopologyReport topology = AnalyzeTopology(exported);
+  EXPECT_TRUE(topology.IsOrientedManifold()) << topology.Summary();
+  EXPECT_EQ(topology.components, 4U);
+  EXPECT_EQ(Export(dir.path(), 0, 1).triangles.size(), 12U) << "run 1's surface";
+  EXPECT_EQ(Export(dir.path(), 0, 2).triangles.size(), 4U);
+}
+
+TEST(ResumeTest, ANewMapLeavesTheOldOneOnDiskAndRotationSparesEarlierRuns) {
+  testing::TempDir dir;
+  SnapshotOptions options;
+  options.period_s = 0;
+  options.keep = 1;
+  {
+    auto storage = Open(dir.path(), false);
+    ChunkStore chunks(storage.get());
+    chunks.Append(Tetrahedron({250, 0, 0}));
+    chunks.WritePending();
+    std::shared_ptr<const MapView> view = LiveView(Tetrahedron(), 1);
+    SnapshotWriter writer(dir.path(), options, &chunks, [&] { return view; });
+    ASSERT_TRUE(writer.WriteNow().has_value());
+    ASSERT_TRUE(writer.WriteNow().has_value());
+  }
+  EXPECT_FALSE(fs::exists(dir / "mesh-000001.ply"));  // rotated within run 1
+  EXPECT_TRUE(fs::exists(dir / "mesh-000002.ply"));
+  {
+    auto storage = Open(dir.path(), /*resume=*/false);
+    EXPECT_EQ(storage->Map().map, 2U);
+    EXPECT_EQ(storage->FrozenTriangles(), 0U);
+    ChunkStore chunks(storage.get());
+    std::shared_ptr<const MapView> view = LiveView(Tetrahedron({5, 5, 5}), 1);
+    SnapshotWriter writer(dir.path(), options, &chunks, [&] { return view; });
+    for (int i = 0; i < 3; ++i) ASSERT_TRUE(writer.WriteNow().has_value());
+  }
+  EXPECT_TRUE(fs::exists(dir / "mesh-000002.ply")) << "an earlier run's snapshot was rotated";
+  EXPECT_TRUE(fs::exists(dir / "mesh-000005.ply"));
+  EXPECT_FALSE(fs::exists(dir / "mesh-000004.ply"));
+  EXPECT_EQ(Export(dir.path(), 1).triangles.size(), 8U);
+  EXPECT_EQ(Export(dir.path(), 2).triangles.size(), 4U);
+  EXPECT_EQ(Export(dir.path()).vertices[0].x(), 5.0);
+}
+
+TEST(BudgetTest, ReachedBudgetStoresNoChunkCountsItAndDeletesNothing) {
+  testing::TempDir dir;
+  {
+    auto storage = Open(dir.path(), false);
+    ChunkStore chunks(storage.get());
+    chunks.Append(Tetrahedron({250, 0, 0}));
+    EXPECT_EQ(chunks.WritePending(), 1);
+  }
+  std::ofstream(dir / "filler", std::ios::binary) << std::string(3 << 20, 'x');
+  MapOptions options;
+  options.disk_budget_mb = 2;
+  auto storage = Open(dir.path(), true, options);
+  ChunkStore chunks(storage.get());
+  chunks.Append(Tetrahedron({500, 0, 0}));
+  EXPECT_EQ(chunks.WritePending(), 0);
+  EXPECT_EQ(chunks.PendingChunks(), 0U) << "dropped from memory, not kept";
+  EXPECT_TRUE(storage->BudgetReached());
+  const nlohmann::json status = storage->DiskStatus();
+  EXPECT_EQ(status["chunks_not_stored"], 1);
+  EXPECT_EQ(status["budget_reached"], true);
+  EXPECT_NE(storage->DiskStatusLine().find("disk budget reached"), std::string::npos);
+  EXPECT_EQ(Export(dir.path()).triangles.size(), 4U) << "the earlier chunk is intact";
+  // Space again: storing resumes.
+  fs::remove(dir / "filler");
+  storage->AddBytes(-(3 << 20));
+  chunks.Append(Tetrahedron({750, 0, 0}));
+  EXPECT_EQ(chunks.WritePending(), 1);
+  EXPECT_EQ(Export(dir.path()).triangles.size(), 8U);
+}
+
+}  // namespace
+}  // namespace edgecarve
