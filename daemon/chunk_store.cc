@@ -74,7 +74,7 @@ int ChunkStore::WritePending() {
         storage_->AddBytes(static_cast<std::int64_t>(
             std::filesystem::file_size(storage_->Directory() / piece.file)));
       }
-      chunks_written_.fetch_add(1);
+      if (!pieces.empty()) chunks_written_.fetch_add(1);  // what the journal now names
       ++written;
       EC_LOG(kDebug, "chunks") << "chunk " << chunk->index << " written: " << chunk->triangles
                                << " triangles in " << pieces.size() << " tile piece(s)";

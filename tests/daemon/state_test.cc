@@ -187,6 +187,37 @@ TEST(ResumeTest, ANewMapLeavesTheOldOneOnDiskAndRotationSparesEarlierRuns) {
   EXPECT_EQ(Export(dir.path()).vertices[0].x(), 5.0);
 }
 
+// Live sources (adopt_origin): a resumed map keeps its persisted origin even
+// when the configuration names another; a replay (no adoption) with another
+// origin or frame starts a new map instead.
+TEST(ResumeTest, LiveSourcesKeepThePersistedOriginAReplayElsewhereStartsANewMap) {
+  testing::TempDir dir;
+  MapOptions options;
+  options.min_free_mb = 0;
+  { auto first = MapStorage::Open(dir.path(), options, Wanted(), true, true, "live"); }
+  MapInfo elsewhere = Wanted();
+  elsewhere.origin.latitude_deg += 0.01;
+  {
+    auto live = MapStorage::Open(dir.path(), options, elsewhere, true, true, "live");
+    EXPECT_TRUE(live->Resumed());
+    EXPECT_EQ(live->Map().map, 1U);
+    EXPECT_DOUBLE_EQ(live->Map().origin.latitude_deg, 48.1);
+  }
+  {
+    auto replay = MapStorage::Open(dir.path(), options, elsewhere, true, false, "replay");
+    EXPECT_FALSE(replay->Resumed());
+    EXPECT_EQ(replay->Map().map, 2U);
+    EXPECT_DOUBLE_EQ(replay->Map().origin.latitude_deg, 48.11);
+  }
+  MapInfo other_frame = elsewhere;
+  other_frame.frame = "kitti_odometry";
+  auto again = MapStorage::Open(dir.path(), options, other_frame, true, true, "live");
+  EXPECT_FALSE(again->Resumed()) << "a different frame never resumes";
+  const StateDirectory state = LoadStateDirectory(dir.path());
+  ASSERT_EQ(state.maps.size(), 3U);
+  EXPECT_EQ(state.maps[0].runs.size(), 2U);
+}
+
 TEST(BudgetTest, ReachedBudgetStoresNoChunkCountsItAndDeletesNothing) {
   testing::TempDir dir;
   {

@@ -14,3 +14,6 @@ endif()
 edgecarve_add_executable(NAME edgecarve-benchmark SRCS pipeline_bench.cc
   LINK edgecarve_frontend edgecarve_carving edgecarve_mesh edgecarve_replay edgecarve_common
        nlohmann_json::nlohmann_json)
+# Snapshot cost along a long synthetic drive (live part vs whole map).
+edgecarve_add_executable(NAME edgecarve-snapshot-bench SRCS snapshot_bench.cc
+  LINK edgecarve_daemon edgecarve_carving)
