@@ -8,6 +8,7 @@
 #include "core/common/log.h"
 #include "core/common/time.h"
 #include "core/mesh/ply.h"
+#include "daemon/state/atomic_file.h"
 
 namespace edgecarve {
 namespace {
@@ -34,6 +35,20 @@ std::int64_t DirectoryBytes(const fs::path& dir) {
     if (it->is_regular_file(e)) bytes += static_cast<std::int64_t>(it->file_size(e));
   }
   return bytes;
+}
+
+// Temporary files of piece writes a crash interrupted (the top level is
+// cleaned by the SnapshotWriter): never named by the journal.
+void RemoveAbandonedPieceWrites(const fs::path& tiles) {
+  std::error_code error;
+  for (auto it = fs::recursive_directory_iterator(tiles, error);
+       !error && it != fs::recursive_directory_iterator(); it.increment(error)) {
+    if (!IsAbandonedTemporary(it->path().filename().string())) continue;
+    std::error_code e;
+    fs::remove(it->path(), e);
+    EC_LOG(kInfo, "state") << "removed " << it->path().string()
+                           << " (left by a process that died while writing)";
+  }
 }
 
 }  // namespace
@@ -119,6 +134,7 @@ std::unique_ptr<MapStorage> MapStorage::Open(const fs::path& dir, const MapOptio
                              << " tile piece(s)";
     }
   }
+  RemoveAbandonedPieceWrites(dir / "tiles");
   storage->used_bytes_ = DirectoryBytes(dir);
   EC_LOG(kInfo, "state") << (storage->resumed_ ? "resuming map " : "new map ") << storage->map_.map
                          << " as run " << storage->run_ << " in " << dir.string() << ": "

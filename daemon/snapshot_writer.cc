@@ -27,18 +27,6 @@ std::uint64_t SnapshotNumber(const std::string& name) {
   return 0;
 }
 
-// The pid of a temporary file name ".<name>.tmp.<pid>" (atomic_file.cc), or 0.
-pid_t TemporaryFilePid(const std::string& name) {
-  const std::size_t at = name.rfind(".tmp.");
-  if (name.empty() || name[0] != '.' || at == std::string::npos) return 0;
-  const std::string digits = name.substr(at + 5);
-  if (digits.empty() || digits.size() > 9 ||
-      digits.find_first_not_of("0123456789") != std::string::npos) {
-    return 0;
-  }
-  return static_cast<pid_t>(std::stol(digits));
-}
-
 std::string SnapshotName(std::uint64_t sequence) {
   char name[40];
   std::snprintf(name, sizeof name, "mesh-%06llu.ply", static_cast<unsigned long long>(sequence));
@@ -58,8 +46,7 @@ SnapshotWriter::SnapshotWriter(std::filesystem::path dir, const SnapshotOptions&
     next_sequence_ = std::max(next_sequence_, SnapshotNumber(name) + 1);
     // A process killed while writing leaves its temporary file; without this
     // every crash during a snapshot would leave a partial map on the disk.
-    const pid_t owner = TemporaryFilePid(name);
-    if (owner > 0 && owner != getpid() && kill(owner, 0) != 0 && errno == ESRCH) {
+    if (IsAbandonedTemporary(name)) {
       std::filesystem::remove(entry.path(), error);
       EC_LOG(kInfo, "snapshot") << "removed " << entry.path().string()
                                 << " (left by a process that died while writing)";

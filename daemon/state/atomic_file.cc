@@ -1,6 +1,7 @@
 #include "daemon/state/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -60,6 +61,18 @@ class FdWriteBuffer : public std::streambuf {
 }
 
 }  // namespace
+
+bool IsAbandonedTemporary(const std::string& name) {
+  const std::size_t at = name.rfind(".tmp.");
+  if (name.empty() || name[0] != '.' || at == std::string::npos) return false;
+  const std::string digits = name.substr(at + 5);
+  if (digits.empty() || digits.size() > 9 ||
+      digits.find_first_not_of("0123456789") != std::string::npos) {
+    return false;
+  }
+  const auto owner = static_cast<pid_t>(std::stol(digits));
+  return owner > 0 && owner != ::getpid() && ::kill(owner, 0) != 0 && errno == ESRCH;
+}
 
 void SyncDirectory(const std::filesystem::path& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

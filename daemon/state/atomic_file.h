@@ -25,4 +25,9 @@ void ReplaceSymlinkAtomically(const std::filesystem::path& link, const std::stri
 // fsync of a directory (after renames or unlinks in it).
 void SyncDirectory(const std::filesystem::path& dir);
 
+// True for the name of a temporary file of WriteFileAtomically or
+// ReplaceSymlinkAtomically (".<name>.tmp.<pid>") whose process no longer
+// exists: a write that a crash interrupted, never part of any map.
+bool IsAbandonedTemporary(const std::string& file_name);
+
 }  // namespace edgecarve
