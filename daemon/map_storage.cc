@@ -136,6 +136,7 @@ std::unique_ptr<MapStorage> MapStorage::Open(const fs::path& dir, const MapOptio
   }
   RemoveAbandonedPieceWrites(dir / "tiles");
   storage->used_bytes_ = DirectoryBytes(dir);
+  storage->BudgetReached();  // fills free_bytes_ for the first STATUS
   EC_LOG(kInfo, "state") << (storage->resumed_ ? "resuming map " : "new map ") << storage->map_.map
                          << " as run " << storage->run_ << " in " << dir.string() << ": "
                          << storage->frozen_.size() << " frozen tile pieces, "

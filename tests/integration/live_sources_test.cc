@@ -391,6 +391,36 @@ TEST_F(LiveSourcesTest, UnusableDbcMappingFallsBackToGnssAndKeepsRunning) {
   const std::optional<int> code = daemon.Wait(30 * kSecond);
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << daemon.Log();
+
+  // A restart on live sources continues the map in its frame: the origin
+  // persisted by the first run is kept even though the configuration now
+  // names another (docs/DAEMON.md, "Resume rules").
+  const nlohmann::json first_origin = status["origin"];
+  {
+    std::string config = testing::ReadFile(dir_ / "live.yaml");
+    const std::size_t at = config.find("origin: [");
+    ASSERT_NE(at, std::string::npos);
+    const std::size_t comma = config.find(',', at);
+    const double latitude = std::stod(config.substr(at + 9, comma - at - 9));
+    char moved[32];
+    std::snprintf(moved, sizeof moved, "%.12g", latitude + 0.001);  // about 110 m north
+    config.replace(at + 9, comma - at - 9, moved);
+    std::ofstream(dir_ / "live.yaml") << config;
+  }
+  ChildProcess again(Args(), ShimEnv(*drive_, raw, epoch), dir_ / "daemon2.log");
+  ASSERT_TRUE(testing::WaitForSocket(Socket(), 30 * kSecond)) << again.Log();
+  const nlohmann::json resumed = Query("status");
+  ASSERT_TRUE(resumed.is_object()) << again.Log();
+  EXPECT_TRUE(resumed["disk"]["resumed"].get<bool>()) << resumed.dump();
+  EXPECT_EQ(resumed["disk"]["map"].get<int>(), 1);
+  EXPECT_EQ(resumed["disk"]["run"].get<int>(), 2);
+  EXPECT_EQ(resumed["origin"], first_origin) << "the map's origin is kept";
+  EXPECT_NE(again.Log().find("is kept; the configured origin is not used"), std::string::npos)
+      << again.Log();
+  again.Signal(SIGTERM);
+  const std::optional<int> code2 = again.Wait(30 * kSecond);
+  ASSERT_TRUE(code2.has_value());
+  EXPECT_EQ(*code2, 0) << again.Log();
 }
 
 }  // namespace

@@ -167,8 +167,9 @@ TEST_F(DurableMapTest, SigkillsAndRestartsKeepEveryWrittenChunkInOneFrame) {
   const TimestampNs end = anchor + drive_ns;
   WriteConfig(anchor, scale, "");
   std::mt19937 random(19);
-  // Spread the kills over the drive: mean gap = drive / (kills + 1).
-  const double mean_gap_s = NanosToSeconds(drive_ns) / (kills + 1);
+  // Spread the kills over the drive, leaving room for the restarts: the
+  // gaps (from a run's first frame to its kill) add up to about 80 % of it.
+  const double mean_gap_s = 0.8 * NanosToSeconds(drive_ns) / (kills + 1);
   std::uniform_real_distribution<double> gap_s(0.3 * mean_gap_s, 1.7 * mean_gap_s);
   std::map<std::uint64_t, double> reported;  // run -> chunks written, just before its kill
   double live_area_at_kills = 0.0;
@@ -200,7 +201,12 @@ TEST_F(DurableMapTest, SigkillsAndRestartsKeepEveryWrittenChunkInOneFrame) {
       if (!s.is_null()) stats = s;
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    if (!daemon.Running() || RealtimeNowNs() > end) continue;  // the drive is over
+    if (!daemon.Running() || RealtimeNowNs() > end) {  // the drive is over: no more kills
+      const auto rc = daemon.Wait(120 * kSecond);
+      ASSERT_TRUE(rc.has_value());
+      EXPECT_EQ(*rc, 0) << daemon.Log();
+      break;
+    }
     daemon.Signal(SIGKILL);
     killed_at = MonotonicNowNs();
     const auto rc = daemon.Wait(10 * kSecond);
@@ -297,7 +303,8 @@ TEST_F(DurableMapTest, FullTmpfsKeepsServingSaysSoAndDamagesNothing) {
       state.string()};
   for (const std::string& a : Args(state)) args.push_back(a);
   args.pop_back();  // no --once: it keeps serving the map
-  ChildProcess daemon(args, {}, dir_ / "daemon.log");
+  testing::NotifyListener notify(dir_ / "notify.sock");
+  ChildProcess daemon(args, {"NOTIFY_SOCKET=" + notify.Path().string()}, dir_ / "daemon.log");
   ASSERT_TRUE(testing::WaitForSocket(Socket(), 30 * kSecond)) << daemon.Log();
   const fs::path inside =
       fs::path("/proc/" + std::to_string(daemon.Pid()) + "/root") / state.relative_path();
@@ -332,9 +339,22 @@ TEST_F(DurableMapTest, FullTmpfsKeepsServingSaysSoAndDamagesNothing) {
   const nlohmann::json status = Query(Socket(), "?STATUS;\n");
   ASSERT_FALSE(status.is_null());
   EXPECT_TRUE(status["disk"]["budget_reached"].get<bool>()) << status.dump();
-  const std::string log = daemon.Log();
+  // The progress line (the same text as sd_notify STATUS) comes every
+  // log.progress_period_s (1 s here).
+  std::string log = daemon.Log();
+  for (int i = 0; i < 50 && log.find("chunks not stored") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    log = daemon.Log();
+  }
   EXPECT_NE(log.find("disk budget reached"), std::string::npos) << log;
   EXPECT_NE(log.find("chunks not stored"), std::string::npos) << "progress / sd_notify line";
+  bool notified = false;  // sd_notify STATUS= (once a second)
+  for (int i = 0; i < 400 && !notified; ++i) {
+    const auto datagram = notify.Receive(100 * kMs);
+    notified = datagram && datagram->second.find("STATUS=") != std::string::npos &&
+               datagram->second.find("disk budget reached") != std::string::npos;
+  }
+  EXPECT_TRUE(notified) << "no sd_notify STATUS saying the disk budget is reached";
   // Everything the journal names is intact and exports.
   const StateDirectory after = LoadStateDirectory(inside);
   ASSERT_EQ(after.maps.size(), 1U);
