@@ -9,13 +9,6 @@
 namespace edgecarve {
 namespace {
 
-template <typename T>
-void Put(std::ostream& out, T value) {
-  char raw[sizeof(T)];
-  std::memcpy(raw, &value, sizeof(T));
-  out.write(raw, sizeof(T));
-}
-
 std::string Header(const PlyMetadata& metadata, std::uint64_t vertices, std::uint64_t triangles) {
   // The same header EncodePly writes, built from an empty mesh so that the
   // comment format has a single definition (core/mesh/ply.cc).
@@ -97,28 +90,75 @@ PlyMetadata MapMetadata(const MapView& view, std::uint64_t sequence) {
   return metadata;
 }
 
+MapPlyStream::MapPlyStream(std::shared_ptr<const MapView> view, const PlyMetadata& metadata)
+    : view_(std::move(view)), header_(Header(metadata, view_->Vertices(), view_->Triangles())) {
+  bytes_ = header_.size() + view_->Vertices() * 12 + view_->Triangles() * 13;
+}
+
+std::shared_ptr<const TriangleMesh> MapPlyStream::Mesh(std::size_t i) const {
+  if (i < view_->retired.size()) return Load(*view_->retired[i]);
+  return view_->live;
+}
+
+bool MapPlyStream::Next(std::string* out, std::size_t budget) {
+  const std::size_t limit = out->size() + std::max<std::size_t>(budget, 16);
+  const std::size_t meshes = view_->retired.size() + 1;
+  while (out->size() < limit && phase_ < 3) {
+    if (phase_ == 0) {
+      out->append(header_);
+      phase_ = 1;
+      continue;
+    }
+    if (mesh_ >= meshes) {  // end of a pass over the meshes
+      ++phase_;
+      mesh_ = 0;
+      element_ = 0;
+      offset_ = 0;
+      current_.reset();
+      continue;
+    }
+    if (!current_) current_ = Mesh(mesh_);
+    const TriangleMesh& mesh = *current_;
+    if (phase_ == 1) {
+      char raw[12];
+      for (; element_ < mesh.vertices.size() && out->size() < limit; ++element_) {
+        const Eigen::Vector3d& v = mesh.vertices[element_];
+        const float xyz[3] = {static_cast<float>(v.x()), static_cast<float>(v.y()),
+                              static_cast<float>(v.z())};
+        std::memcpy(raw, xyz, sizeof raw);
+        out->append(raw, sizeof raw);
+      }
+      if (element_ < mesh.vertices.size()) continue;
+    } else {
+      char raw[13];
+      raw[0] = 3;
+      for (; element_ < mesh.triangles.size() && out->size() < limit; ++element_) {
+        for (int k = 0; k < 3; ++k) {
+          const auto index = static_cast<std::int32_t>(offset_ + mesh.triangles[element_][k]);
+          std::memcpy(raw + 1 + 4 * k, &index, 4);
+        }
+        out->append(raw, sizeof raw);
+      }
+      if (element_ < mesh.triangles.size()) continue;
+      offset_ += mesh.vertices.size();
+    }
+    ++mesh_;
+    element_ = 0;
+    current_.reset();
+  }
+  return phase_ < 3;
+}
+
 void WriteMapPly(const MapView& view, const PlyMetadata& metadata, std::ostream& out) {
-  const std::string header = Header(metadata, view.Vertices(), view.Triangles());
-  out.write(header.data(), static_cast<std::streamsize>(header.size()));
-  auto write_vertices = [&](const TriangleMesh& mesh) {
-    for (const auto& v : mesh.vertices) {
-      Put(out, static_cast<float>(v.x()));
-      Put(out, static_cast<float>(v.y()));
-      Put(out, static_cast<float>(v.z()));
-    }
-  };
-  for (const auto& chunk : view.retired) write_vertices(*Load(*chunk));
-  write_vertices(*view.live);
-  std::uint64_t offset = 0;
-  auto write_faces = [&](const TriangleMesh& mesh) {
-    for (const auto& t : mesh.triangles) {
-      Put(out, static_cast<std::uint8_t>(3));
-      for (std::uint32_t i : t) Put(out, static_cast<std::int32_t>(offset + i));
-    }
-    offset += mesh.vertices.size();
-  };
-  for (const auto& chunk : view.retired) write_faces(*Load(*chunk));
-  write_faces(*view.live);
+  // One definition of the bytes: the stream the server sends.
+  MapPlyStream stream(std::shared_ptr<const MapView>(&view, [](const MapView*) {}), metadata);
+  std::string block;
+  bool more = true;
+  while (more) {
+    block.clear();
+    more = stream.Next(&block, 1 << 20);
+    out.write(block.data(), static_cast<std::streamsize>(block.size()));
+  }
   out.flush();
   if (!out) throw InputError("map PLY", "output stream failed");
 }

@@ -266,7 +266,7 @@ void Server::Service(int fd) {
     auto it = clients_.find(fd);
     if (it == clients_.end()) return;
     Client& client = it->second;
-    if (!Flush(client)) {
+    if (!Pump(client) || !Flush(client)) {
       Close(fd);
       return;
     }
@@ -279,16 +279,18 @@ void Server::Service(int fd) {
         return;
       }
     }
-    if (!Flush(client)) {
+    if (!Pump(client) || !Flush(client)) {
       Close(fd);
       return;
     }
     UpdateInterest(client);
+    if (client.stream && Pending(client) == 0) continue;  // the socket took everything: more
     if (client.in.size() == before && !client.more_to_read) return;
   }
 }
 
 bool Server::MayServe(const Client& client) const {
+  if (client.stream) return false;  // replies stay in request order
   const std::size_t pending = Pending(client);
   if (pending >= static_cast<std::size_t>(options_.max_output_bytes / 2)) return false;
   return pending == 0 || queued_bytes_ < static_cast<std::size_t>(options_.max_output_bytes);
@@ -374,8 +376,18 @@ void Server::Handle(Client& client, const std::string& line) {
       const std::optional<MapCrop> crop = CropOf(request.params);
       const std::shared_ptr<const MapView> view = query_->View();
       const PlyMetadata metadata = MapMetadata(*view, query_->SnapshotSequence());
-      std::optional<std::string> bytes =
-          EncodeMapPly(*view, metadata, crop, options_.max_mesh_bytes);
+      // The whole map is streamed from the view (one chunk file at a time);
+      // a crop is small by construction and encoded at once.
+      std::unique_ptr<MapPlyStream> stream;
+      std::optional<std::string> bytes;
+      if (!crop) {
+        stream = std::make_unique<MapPlyStream>(view, metadata);
+        if (stream->Bytes() <= static_cast<std::uint64_t>(options_.max_mesh_bytes)) {
+          bytes = std::string();
+        }
+      } else {
+        bytes = EncodeMapPly(*view, metadata, crop, options_.max_mesh_bytes);
+      }
       if (!bytes) {
         counters_.errors.fetch_add(1);
         Queue(client, ErrorLine("mesh larger than max_mesh_bytes (" +
@@ -384,7 +396,7 @@ void Server::Handle(Client& client, const std::string& line) {
         return;
       }
       nlohmann::json header = {{"class", "MESH"},
-                               {"bytes", bytes->size()},
+                               {"bytes", stream ? stream->Bytes() : bytes->size()},
                                {"format", "ply_binary_little_endian"},
                                {"frames", view->frames},
                                {"time_ns", view->time_ns},
@@ -397,6 +409,7 @@ void Server::Handle(Client& client, const std::string& line) {
       }
       counters_.mesh_replies.fetch_add(1);
       Queue(client, JsonLine(header) + *bytes);
+      client.stream = std::move(stream);
     } else {
       throw InputError("", "Unrecognized request '" + line.substr(0, 80) + "'");
     }
@@ -443,8 +456,31 @@ bool Server::Flush(Client& client) {
   return true;
 }
 
+bool Server::Pump(Client& client) {
+  constexpr std::size_t kBlock = 256 * 1024;
+  while (client.stream && Pending(client) < kBlock) {
+    std::string block;
+    bool more = false;
+    try {
+      more = client.stream->Next(&block, kBlock);
+    } catch (const std::exception& e) {
+      // The header announced the size: the reply cannot be completed.
+      EC_LOG(kWarning, "server") << "mesh reply abandoned, closing the client: " << e.what();
+      return false;
+    }
+    Queue(client, std::move(block));
+    if (!more) {
+      client.stream.reset();
+      if (!client.held.empty()) Queue(client, std::move(client.held));
+      client.held.clear();
+      client.reading = MayServe(client);
+    }
+  }
+  return true;
+}
+
 void Server::UpdateInterest(Client& client) {
-  const bool want_write = client.out_offset < client.out.size();
+  const bool want_write = client.out_offset < client.out.size() || client.stream != nullptr;
   const std::uint32_t events = (client.reading ? EPOLLIN : 0U) | (want_write ? EPOLLOUT : 0U);
   if (events == client.events) return;
   client.events = events;
@@ -464,9 +500,13 @@ void Server::DeliverBroadcasts() {
   for (const std::string& line : lines) {
     for (auto& [fd, client] : clients_) {
       if (!client.watch) continue;
-      const std::size_t pending = client.out.size() - client.out_offset;
+      const std::size_t pending = client.out.size() - client.out_offset + client.held.size();
       if (pending + line.size() > static_cast<std::size_t>(options_.max_output_bytes)) {
         slow.push_back(fd);
+        continue;
+      }
+      if (client.stream) {  // not inside the binary reply
+        client.held += line;
         continue;
       }
       client.out += line;

@@ -35,6 +35,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "daemon/map_ply.h"
 #include "daemon/map_view.h"
 #include "daemon/options.h"
 
@@ -90,6 +91,10 @@ class Server {
     bool reading = true;             // false while paused for back-pressure
     bool more_to_read = false;       // stopped reading at the input bound
     std::uint32_t events = EPOLLIN;  // current epoll interest
+    // A whole-map MESH reply being sent block by block; while it lasts no
+    // further request is handled and WATCH events wait in `held`.
+    std::unique_ptr<MapPlyStream> stream;
+    std::string held;
   };
 
   void Run();
@@ -97,6 +102,9 @@ class Server {
   bool Read(Client& client);   // false when the peer is gone
   void Service(int fd);        // flush, handle buffered requests, update interest
   bool Flush(Client& client);  // false on a write error
+  // Queues the next blocks of a MESH stream while little output is pending;
+  // false when a chunk cannot be read (the reply cannot be completed).
+  bool Pump(Client& client);
   void ProcessInput(Client& client);
   void Handle(Client& client, const std::string& line);
   void UpdateInterest(Client& client);

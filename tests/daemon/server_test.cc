@@ -51,6 +51,12 @@ class FakeQuery : public MapQuery {
     view_ = view;
   }
 
+  void SetRetired(std::vector<std::shared_ptr<const RetiredChunk>> retired) {
+    auto view = std::make_shared<MapView>(*view_);
+    view->retired = std::move(retired);
+    view_ = view;
+  }
+
   int snapshot_requests = 0;
 
  private:
@@ -226,6 +232,57 @@ TEST_F(ServerTest, MeshLargerThanTheCapIsRefusedButACropIsServed) {
   const std::string bytes = client.ReadBytes(part["bytes"].get<std::size_t>(), kTimeout);
   std::istringstream in(bytes);
   EXPECT_EQ(ReadPly(in, "part").triangles.size(), 12U);  // tetrahedra at 90, 100 and 110 m
+}
+
+TriangleMesh Tetrahedra(int n, double x0) {
+  TriangleMesh mesh;
+  for (int i = 0; i < n; ++i) {
+    const TriangleMesh t = Tetrahedron({x0 + 3.0 * i, 0, 0});
+    const auto base = static_cast<std::uint32_t>(mesh.vertices.size());
+    mesh.vertices.insert(mesh.vertices.end(), t.vertices.begin(), t.vertices.end());
+    for (const auto& f : t.triangles)
+      mesh.triangles.push_back({f[0] + base, f[1] + base, f[2] + base});
+  }
+  return mesh;
+}
+
+// A whole-map reply larger than the socket buffers goes out block by block
+// (daemon/map_ply.h MapPlyStream): the bytes equal the one-piece encoding,
+// WATCH events that arrive meanwhile follow the reply instead of landing
+// inside it, and the next request is answered after it.
+TEST_F(ServerTest, LargeMeshReplyIsStreamedIntactWithEventsAfterIt) {
+  std::vector<std::shared_ptr<const RetiredChunk>> retired;
+  for (int c = 0; c < 3; ++c) {
+    auto chunk = std::make_shared<RetiredChunk>();
+    chunk->mesh = std::make_shared<const TriangleMesh>(Tetrahedra(2000, -100000.0 * (c + 1)));
+    chunk->vertices = chunk->mesh->vertices.size();
+    chunk->triangles = chunk->mesh->triangles.size();
+    retired.push_back(chunk);
+  }
+  query_.SetRetired(retired);
+  query_.SetLive(Tetrahedra(30000, 0.0));  // 120 k triangles, about 3 MB with the chunks
+  StartServer();
+  const std::shared_ptr<const MapView> view = query_.View();
+  const auto expected = EncodeMapPly(*view, MapMetadata(*view, 4), std::nullopt, 1 << 30);
+  ASSERT_TRUE(expected.has_value());
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  EXPECT_EQ(Ask(client, "?WATCH={\"enable\":true};")["class"], "WATCH");
+  const auto header = Ask(client, "?MESH;");
+  ASSERT_EQ(header["class"], "MESH");
+  ASSERT_EQ(header["bytes"].get<std::size_t>(), expected->size());
+  server_->Broadcast({{"class", "SNAPSHOT"}, {"sequence", 1}});  // while the reply is under way
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const std::string bytes = client.ReadBytes(expected->size(), kTimeout);
+  EXPECT_TRUE(bytes == *expected) << "streamed bytes differ from the one-piece encoding";
+  std::istringstream in(bytes);
+  const TriangleMesh mesh = ReadPly(in, "streamed");
+  EXPECT_EQ(mesh.triangles.size(), 4U * (30000 + 3 * 2000));
+  EXPECT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold());
+  const auto event = client.ReadLine(kTimeout);
+  ASSERT_TRUE(event.has_value());
+  EXPECT_EQ(nlohmann::json::parse(*event)["sequence"], 1);
+  EXPECT_EQ(Ask(client, "?STATUS;")["class"], "STATUS");
 }
 
 TEST_F(ServerTest, WatchPushesEventsOnlyToWatchers) {
