@@ -43,6 +43,19 @@ const std::vector<ConfigKeyText>& ConfigKeyTexts() {
        "How often the mapping thread publishes a copy of the live mesh for snapshots and ?MESH "
        "queries: the most they lag behind the map."},
 
+      // The map on disk.
+      {"map.resume", "",
+       "Whether a start continues the map of the state directory: auto = live sources resume "
+       "and a replay starts a new map; always; never (older maps stay on disk). --resume and "
+       "--new-map replace it."},
+      {"map.tile_m", "m",
+       "Side of the square tiles of the local frame that frozen surface is stored in."},
+      {"map.disk_budget_mb", "MiB",
+       "Disk budget of the state directory: when reached, new frozen chunks are not stored "
+       "(counted, logged, in STATUS) and nothing is deleted; 0 = none."},
+      {"map.min_free_mb", "MiB",
+       "The budget also counts as reached while the file system has less free space than this."},
+
       // Replay.
       {"sources.replay.path", "",
        "A recorded drive to replay instead of the live sources: a KITTI raw drive, a KITTI "
@@ -53,6 +66,13 @@ const std::vector<ConfigKeyText>& ConfigKeyTexts() {
        "like a live camera; max runs as fast as the core goes and loses nothing (for "
        "evaluation). The command line option --rate replaces it."},
       {"sources.replay.camera_index", "", "Camera of the drive to use (image_0N)."},
+      {"sources.replay.time_scale", "",
+       "Live-like replay (rate realtime): sensor seconds per wall second, so a long drive can be "
+       "replayed faster than real time with the same pacing."},
+      {"sources.replay.anchor_realtime_ns", "ns",
+       "CLOCK_REALTIME instant at which the drive's first record is due; 0 = when the replay "
+       "opens. With a fixed anchor a restarted daemon joins the drive where it is now, as the "
+       "live inputs of a vehicle would."},
       {"sources.replay.write_points", "",
        "When the replay ends, write every point the front-end accepted to points.ply in the state "
        "directory (kept in memory until then, about 28 bytes a point)."},
@@ -340,6 +360,17 @@ const std::vector<ConfigKeyText>& ConfigKeyTexts() {
       {"carving.free_vote_threshold", "votes", "A cell is free space when its votes reach this."},
       {"carving.require_traversal", "",
        "A cell may join or leave the carved space only when at least one ray traversed it."},
+      {"carving.bridge_max_cells", "",
+       "A free cell the single-cell manifold test refuses may join O (or leave it) together with "
+       "at most this many cells of its vertices' stars that keep every vertex regular; 0 = "
+       "never. Without bridges the map closes over free space (docs/CARVING.md, Free space)."},
+      {"carving.body_box_m", "m",
+       "The vehicle body in the camera frame (x right, y down, z forward): x_min x_max y_min "
+       "y_max z_min z_max, known free space at every camera; [] = none. The default is the KITTI "
+       "car seen from its camera 0, 1.65 m above the road."},
+      {"carving.body_refresh_m", "m",
+       "Cameras within this distance of the newest one have their body box carved again in "
+       "every update (cells an insertion replaced get the flag back)."},
       {"carving.cone_stop_m", "",
        "A traversed cell spreads votes only when all its vertices are at least this far from the "
        "ray's point; 0 = along the whole ray."},

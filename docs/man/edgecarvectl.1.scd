@@ -48,6 +48,11 @@ Querying the socket of the service needs membership of the group
 	Print a line for each snapshot the daemon writes, until _COUNT_ of
 	them or *-x* _SECONDS_.
 
+*export* *-o* _FILE_ [*--state-dir* _DIR_] [*--map* _N_] [*--run* _N_]
+	Write the whole map of a state directory (every run's frozen tiles and
+	last live snapshot) as one binary PLY in the map's frame, offline: no
+	daemon is needed.
+
 *help* [_COMMAND_]
 	The overview, or the help of one command (the same as _COMMAND_
 	*--help*).

@@ -53,6 +53,15 @@ const std::vector<CommandHelp> kCommands = {
      "  -n COUNT     exit after COUNT snapshots\n"
      "  -x SECONDS   exit after SECONDS\n"
      "--json prints the events as JSON lines.\n"},
+    {"export", "write the state directory's whole map as binary PLY, offline",
+     "edgecarvectl export -o FILE [--state-dir DIR] [--map N] [--run N]",
+     "Reads the state directory (no daemon needed) and writes every run's frozen\n"
+     "tiles and last live snapshot as one binary PLY in the map's frame\n"
+     "(docs/DAEMON.md, \"State directory\"). 'edgecarvectl export --help' lists\n"
+     "the options.\n"
+     "\n"
+     "Example:\n"
+     "  edgecarvectl export --state-dir /var/lib/edgecarve -o map.ply\n"},
 };
 
 std::string Number(const json& value) {

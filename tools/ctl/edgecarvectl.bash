@@ -4,7 +4,7 @@ _edgecarvectl() {
   local cur prev words cword
   _init_completion || return
 
-  local commands="status stats mesh snapshot watch help"
+  local commands="status stats mesh snapshot watch export help"
   local global="--socket --json -x --help"
   case $prev in
     --socket)
@@ -16,7 +16,10 @@ _edgecarvectl() {
       _filedir ply
       COMPREPLY+=($(compgen -W "-" -- "$cur"))
       return ;;
-    -x | -n | --center | --radius)
+    --state-dir)
+      _filedir -d
+      return ;;
+    -x | -n | --center | --radius | --map | --run)
       return ;;
   esac
 
@@ -24,7 +27,7 @@ _edgecarvectl() {
   local i command=""
   for ((i = 1; i < cword; i++)); do
     case ${words[i]} in
-      --socket | -o | -x | -n | --center | --radius) ((i++)) ;;
+      --socket | -o | -x | -n | --center | --radius | --state-dir | --map | --run) ((i++)) ;;
       -*) ;;
       *) command=${words[i]}; break ;;
     esac
@@ -35,6 +38,7 @@ _edgecarvectl() {
     help) COMPREPLY=($(compgen -W "${commands% help}" -- "$cur")) ;;
     mesh) COMPREPLY=($(compgen -W "-o --center --radius $global" -- "$cur")) ;;
     watch) COMPREPLY=($(compgen -W "-n $global" -- "$cur")) ;;
+    export) COMPREPLY=($(compgen -W "-o --state-dir --map --run --help" -- "$cur")) ;;
     *) COMPREPLY=($(compgen -W "$global" -- "$cur")) ;;
   esac
 }

@@ -9,6 +9,7 @@
 
 #include "core/common/error.h"
 #include "tools/ctl/ctl_text.h"
+#include "tools/ctl/export_command.h"
 #include "tools/ctl/query_client.h"
 
 namespace {
@@ -35,6 +36,10 @@ nlohmann::json Reply(edgecarve::QueryClient& client, edgecarve::DurationNs timeo
 }  // namespace
 
 int main(int argc, char** argv) {
+  // export reads a state directory, not the socket: its own options.
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "export") return edgecarve::RunExportCommand(argc, argv);
+  }
   std::string socket_path = "/run/edgecarve.sock";
   if (const char* env = std::getenv("EDGECARVE_SOCKET"); env != nullptr && *env != '\0') {
     socket_path = env;
