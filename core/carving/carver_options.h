@@ -51,13 +51,11 @@ struct CarverOptions {
   double max_ray_length_m = 40.0;
   // Rays used per point: 0 = one per view; else this many views spread over
   // the point's track, both ends included (consecutive frames of a track are
-  // centimetres to a metre apart and carve nearly the same cells). 3 rather
-  // than 2: the middle view carves the space between the track's ends, which
-  // the manifold needs to stay clear of the driven corridor (KITTI sample:
-  // corridor 0.17 against 6.1 m^2, laser rays blocked 32.8 against 35.7 %,
-  // worst frame 44 against 56 %; all views: 32.9 % at 23 % more back-end
-  // time; docs/CARVING.md, "Free space").
-  std::size_t max_rays_per_point = 3;
+  // centimetres to a metre apart and carve nearly the same cells). KITTI
+  // sample end to end, 2 against 3: laser rays blocked 32.3 against 31.1 %,
+  // worst frame 44 against 43 %, gt -> mesh 0.278 against 0.281 m, and 20 %
+  // less back-end time (docs/CARVING.md, "Free space").
+  std::size_t max_rays_per_point = 2;
 
   // Shrinking before insertion: region E = conflict zone D plus this many
   // vertex rings; each retry of a deferred point adds one ring, up to

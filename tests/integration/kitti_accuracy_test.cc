@@ -78,17 +78,18 @@ TEST(KittiEndToEnd, PlainReplayKeepsSurfaceAndFreeSpace) {
   EXPECT_TRUE(topology["oriented_manifold"].get<bool>());
   EXPECT_GT(topology["triangles"].get<int>(), 20000);
 
-  // Free space: measured 32.8 % of the laser rays blocked, 44 % in the worst
-  // frame and 0.17 m^2 in the driven corridor (66 %, 100 % and 19.9 m^2
-  // before bridges and the body box). The bounds leave room for the
-  // machine-independent but order-sensitive details of a rebuild.
+  // Free space: measured 32.3 % of the laser rays blocked, 44 % in the worst
+  // frame and 0.00 m^2 in the driven corridor (65 %, 100 % and 19.7 m^2
+  // before bridges and the body box, docs/CARVING.md). The margins are for
+  // changes elsewhere that move a few points, not for noise: the run is
+  // deterministic.
   const nlohmann::json& free_space = result["free_space"];
   const double blocked = free_space["laser"]["blocked"].get<double>();
   const double worst = free_space["laser"]["worst"][0]["blocked"].get<double>();
   const double corridor = free_space["corridor"]["area_m2"].get<double>();
   EXPECT_LT(blocked, 0.36);
   EXPECT_LT(worst, 0.50);
-  EXPECT_LT(corridor, 0.5);
+  EXPECT_LT(corridor, 0.1);
   std::cout << "KITTI end to end: gt -> mesh mean " << gt_to_mesh << " m, F-score " << fscore
             << ", laser rays blocked " << blocked << " (worst frame " << worst << "), corridor "
             << corridor << " m^2, " << topology["triangles"].get<int>() << " triangles, "
