@@ -5,7 +5,10 @@
 // triangulation (CGAL, kept out of this header), walks every new viewing ray
 // from its camera to its point, accumulates free-space votes (Inverse Cone
 // Heuristic) and grows the outside set O of carved cells while its boundary
-// stays a 2-manifold. Points whose conflict zone touches O are first made
+// stays a 2-manifold (a cell the single-cell test refuses may join with a
+// few more that keep every vertex regular; the vehicle's body around each
+// camera is known free space). After every update each live camera centre
+// lies in O. Points whose conflict zone touches O are first made
 // insertable by shrinking O locally, else deferred and retried. Space far
 // from the newest camera is retired: its surface goes to a
 // RetiredSurfaceSink once, its cells, points and rays are released.
