@@ -10,6 +10,7 @@
 #include <fstream>
 #include <thread>
 
+#include "core/mesh/mesh_topology.h"
 #include "core/mesh/ply.h"
 #include "tests/common/test_support.h"
 #include "tests/integration/daemon_process.h"
@@ -35,8 +36,9 @@ class DaemonReplayTest : public testing::GeneratedDriveTest<50> {
     ASSERT_TRUE(fs::exists(BuiltProgram("edgecarved"))) << "build edgecarved";
     ASSERT_TRUE(fs::exists(BuiltProgram("edgecarvectl"))) << "build edgecarvectl";
   }
-  void WriteConfig(const std::string& extra) const {
-    std::ofstream(ConfigPath()) << "snapshots: {period_s: 0.5, keep: 3, view_period_s: 0.1}\n"
+  void WriteConfig(const std::string& extra, int keep = 3) const {
+    std::ofstream(ConfigPath()) << "snapshots: {period_s: 0.5, keep: " << keep
+                                << ", view_period_s: 0.1}\n"
                                 << extra;
   }
   std::string Ctl(const std::string& args, int* rc) const {
@@ -135,7 +137,7 @@ TEST_F(DaemonReplayTest, QueriesDuringTheRunSnapshotsAndSigterm) {
 }
 
 TEST_F(DaemonReplayTest, LosslessOnceProcessesEveryFrame) {
-  WriteConfig("");
+  WriteConfig("", 1000);
   std::vector<std::string> args = DaemonArgs("max");
   args.push_back("--once");
   ChildProcess daemon(args, {}, dir_ / "daemon.log");
@@ -152,6 +154,16 @@ TEST_F(DaemonReplayTest, LosslessOnceProcessesEveryFrame) {
   EXPECT_NE(log.find("mesh " + (dir_ / "state").string()), std::string::npos);
   EXPECT_NE(log.find("effective configuration"), std::string::npos);
   EXPECT_GT(ParseManifold(testing::ReadFile(dir_ / "state" / "latest.ply")).triangles.size(), 100U);
+  // Every snapshot of the run, not only the last, is an oriented manifold.
+  int snapshots = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir_ / "state")) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("mesh-", 0) != 0 || e.path().extension() != ".ply") continue;
+    const TopologyReport topo = AnalyzeTopology(ReadPlyFile(e.path()));
+    EXPECT_TRUE(topo.IsOrientedManifold()) << name << ": " << topo.Summary();
+    ++snapshots;
+  }
+  EXPECT_GE(snapshots, 1);
   // Replay also leaves every accepted front-end point beside the mesh.
   PlyMetadata points_metadata;
   const PlyPointCloud points =
