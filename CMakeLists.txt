@@ -17,6 +17,7 @@ option(EDGECARVE_TSAN_ENABLED "Build with ThreadSanitizer" OFF)
 option(EDGECARVE_FUZZ_ENABLED "Build libFuzzer targets (needs clang)" OFF)
 option(EDGECARVE_MAN_ENABLED "Render and install the manual pages (needs scdoc)" ON)
 option(EDGECARVE_CLANG_TIDY_ENABLED "Run clang-tidy on every project target" OFF)
+option(EDGECARVE_ODR_CHECK "Link with LTO so that GCC reports one-definition-rule violations (-Werror=odr)" OFF)
 
 if(EDGECARVE_ASAN_ENABLED AND EDGECARVE_TSAN_ENABLED)
   message(FATAL_ERROR "ASan and TSan cannot be combined; configure two build trees")

@@ -40,6 +40,15 @@ function(edgecarve_target_defaults target)
                                              -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
   endif()
+  # Two libraries defining the same-named type differently (e.g. a struct of
+  # the same name in one namespace) are undefined behaviour that the compiler
+  # cannot see one file at a time; GCC's link-time optimiser compares the
+  # types of all objects and reports them under -Wodr. Only that warning is
+  # made fatal: LTO's other link-time warnings stay warnings.
+  if(EDGECARVE_ODR_CHECK)
+    target_compile_options(${target} PRIVATE -flto=auto -Wodr -Werror=odr)
+    target_link_options(${target} PRIVATE -flto=auto -Wodr -Werror=odr)
+  endif()
   if(EDGECARVE_CLANG_TIDY_ENABLED)
     set_target_properties(${target} PROPERTIES CXX_CLANG_TIDY "clang-tidy")
   endif()

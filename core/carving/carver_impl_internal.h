@@ -29,10 +29,11 @@
 
 namespace edgecarve {
 
-using carving_internal::Cell;
-using carving_internal::Dt;
-using carving_internal::Point;
-using carving_internal::Vertex;
+// Types of the carver's state, internal to the carving library: they live in
+// carving_internal so that no other library's same-named type can clash with
+// them (one definition rule; the EDGECARVE_ODR_CHECK build verifies it). The
+// using-declarations below serve the carving .cc files only.
+namespace carving_internal {
 
 // A cell's ray-list entry: ray slot (32 bits), the walk's entry and exit
 // facet in that cell (3 bits each, +1, 0 = none), ray generation (26 bits).
@@ -109,12 +110,31 @@ struct AffectedRays {
 // A point or Steiner point waiting for insertion in this update.
 struct Candidate {
   Point position{0.0, 0.0, 0.0};
-  std::uint32_t point_slot = carving_internal::kNoSlot;  // kNoSlot: Steiner
+  std::uint32_t point_slot = kNoSlot;  // kNoSlot: Steiner
   std::uint64_t steiner_key = 0;
   std::vector<Cell> conflict;  // D in the pre-insertion triangulation
   bool needs_shrink = false;
   bool insertable = false;
 };
+
+}  // namespace carving_internal
+
+using carving_internal::AffectedRays;
+using carving_internal::CameraRecord;
+using carving_internal::Candidate;
+using carving_internal::Cell;
+using carving_internal::Dt;
+using carving_internal::EntryStepCode;
+using carving_internal::kEntryCodeShift;
+using carving_internal::kEntryGenerationMask;
+using carving_internal::LocalRetrace;
+using carving_internal::Point;
+using carving_internal::PointRecord;
+using carving_internal::PointState;
+using carving_internal::RayRecord;
+using carving_internal::RayState;
+using carving_internal::RayTouch;
+using carving_internal::Vertex;
 
 class Carver::Impl {
  public:

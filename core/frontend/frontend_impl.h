@@ -14,6 +14,12 @@
 
 namespace edgecarve {
 
+// Types internal to the front-end library live in frontend_internal so that
+// no other library's same-named type can clash with them (one definition
+// rule; the EDGECARVE_ODR_CHECK build verifies it). The using-declarations
+// below serve the front-end .cc files only.
+namespace frontend_internal {
+
 // Wall and process CPU clocks read together, for FrontendTimings.
 struct StageClock {
   TimestampNs wall_ns = 0;
@@ -47,6 +53,13 @@ struct CameraRecord {
   Rigid3d camera_from_world = Rigid3d::Identity();
   bool sent = false;
 };
+
+}  // namespace frontend_internal
+
+using frontend_internal::CameraRecord;
+using frontend_internal::StageClock;
+using frontend_internal::Track;
+using frontend_internal::TrackObservation;
 
 struct EdgePointFrontend::Impl {
   Impl(const FrontendOptions& o, const PinholeIntrinsics& k) : options(o), intrinsics(k) {}
