@@ -18,7 +18,11 @@ constexpr DurationNs kPoseWaitSliceNs = 5 * kNanosPerMilli;  // re-check period 
 
 CoreLoop::CoreLoop(const DaemonOptions& options, CoreInputs inputs, MapBuilder* builder,
                    ChunkStore* chunks)
-    : options_(options), inputs_(std::move(inputs)), builder_(builder), chunks_(chunks) {
+    : options_(options),
+      inputs_(std::move(inputs)),
+      builder_(builder),
+      chunks_(chunks),
+      budget_(options_.budget, inputs_.budget_policy) {
   const auto gap = static_cast<DurationNs>(options_.sources.max_pose_gap_ms * kNanosPerMilli);
   tracks_.assign(inputs_.poses.size(), PoseTrack(gap));
   auto view = std::make_shared<MapView>();
@@ -130,24 +134,12 @@ void CoreLoop::ProcessOne(const Frame& frame) {
     return;
   }
 
-  // Budget: configured, else the camera period (smoothed over frames).
-  if (previous_frame_time_ != 0 && frame.time_ns > previous_frame_time_) {
-    const double period = static_cast<double>(frame.time_ns - previous_frame_time_);
-    period_estimate_ns_ =
-        period_estimate_ns_ == 0.0 ? period : 0.9 * period_estimate_ns_ + 0.1 * period;
-  }
-  previous_frame_time_ = frame.time_ns;
-  DurationNs budget_ns = 0;
-  if (!inputs_.lossless) {
-    budget_ns = options_.budget.frame_budget_ms > 0
-                    ? static_cast<DurationNs>(options_.budget.frame_budget_ms * kNanosPerMilli)
-                    : static_cast<DurationNs>(period_estimate_ns_);
-  }
+  const DurationNs budget_ns = budget_.BeginFrame(frame.time_ns, inputs_.lossless);
   counters_.budget_ns.store(budget_ns, std::memory_order_relaxed);
 
   FrameWork work;
   try {
-    work = builder_->ProcessFrame(frame, world_from_camera, budget_ns, level_);
+    work = builder_->ProcessFrame(frame, world_from_camera, budget_ns, budget_.level());
   } catch (const InputError& e) {
     counters_.frames_rejected.fetch_add(1, std::memory_order_relaxed);
     EC_LOG(kWarning, "core") << "frame " << frame.sequence << " rejected: " << e.what();
@@ -170,24 +162,14 @@ void CoreLoop::ProcessOne(const Frame& frame) {
 
   // Degradation steps: see docs/DAEMON.md ("Budget").
   if (budget_ns > 0) {
-    if (elapsed > budget_ns) {
-      counters_.budget_overruns.fetch_add(1, std::memory_order_relaxed);
-      within_in_a_row_ = 0;
-      if (++overruns_in_a_row_ >= options_.budget.degrade_after &&
-          level_ < options_.budget.max_level) {
-        ++level_;
-        overruns_in_a_row_ = 0;
-        EC_LOG(kInfo, "core") << "over budget: degradation level " << level_;
-      }
-    } else {
-      overruns_in_a_row_ = 0;
-      if (++within_in_a_row_ >= options_.budget.recover_after && level_ > 0) {
-        --level_;
-        within_in_a_row_ = 0;
-        EC_LOG(kInfo, "core") << "within budget: degradation level " << level_;
-      }
+    const BudgetController::Outcome outcome = budget_.EndFrame(elapsed, budget_ns);
+    if (outcome.overrun) counters_.budget_overruns.fetch_add(1, std::memory_order_relaxed);
+    if (outcome.change == BudgetController::Change::kDegraded) {
+      EC_LOG(kInfo, "core") << "over budget: degradation level " << budget_.level();
+    } else if (outcome.change == BudgetController::Change::kRecovered) {
+      EC_LOG(kInfo, "core") << "within budget: degradation level " << budget_.level();
     }
-    counters_.degrade_level.store(level_, std::memory_order_relaxed);
+    counters_.degrade_level.store(budget_.level(), std::memory_order_relaxed);
   }
 }
 

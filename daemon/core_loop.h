@@ -9,7 +9,7 @@
 // pose_wait_ms (lossless replay: until the pose sources end); a frame
 // without a pose then is dropped and counted.
 //
-// Budget policy: see BudgetController in budget.h.
+// Budget policy: BudgetController (daemon/budget.h).
 // Threading: the core thread runs Run(); View()/RequestView()/Counters()
 // from any thread; RequestStop from any thread.
 #pragma once
@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/budget.h"
 #include "daemon/chunk_store.h"
 #include "daemon/daemon_stats.h"
 #include "daemon/frame_queue.h"
@@ -38,6 +39,7 @@ struct CoreInputs {
   GeoOrigin origin;  // stamped on every view
   std::string frame_convention = "enu";
   bool lossless = false;
+  BudgetPolicyOptions budget_policy;  // the map builder must be given the same
 };
 
 class CoreLoop {
@@ -76,12 +78,7 @@ class CoreLoop {
   std::vector<PoseTrack> tracks_;
   CoreCounters counters_;
 
-  // Budget state (core thread only).
-  TimestampNs previous_frame_time_ = 0;
-  double period_estimate_ns_ = 0.0;
-  int overruns_in_a_row_ = 0;
-  int within_in_a_row_ = 0;
-  int level_ = 0;
+  BudgetController budget_;  // core thread only
 
   std::atomic<bool> stop_{false};
   std::atomic<bool> view_requested_{true};

@@ -167,8 +167,8 @@ void DaemonImpl::Setup() {
 
   chunks_ = std::make_unique<ChunkStore>(storage_.get());
   sink_ = std::make_unique<ChunkStoreSink>(chunks_.get());
-  auto pipeline = std::make_unique<EdgecarvePipeline>(options_.frontend, options_.carving,
-                                                      *intrinsics, sink_.get());
+  auto pipeline = std::make_unique<EdgecarvePipeline>(
+      options_.frontend, options_.carving, *intrinsics, sink_.get(), inputs.budget_policy);
   pipeline->KeepAcceptedPoints(!live && replay.write_points);
   pipeline_ = pipeline.get();
   builder_ = std::move(pipeline);

@@ -1,17 +1,29 @@
 #include "daemon/pipeline.h"
 
-#include <algorithm>
 #include <exception>
+#include <stdexcept>
 
 #include "core/common/error.h"
 #include "core/common/log.h"
 
 namespace edgecarve {
+namespace {
+
+// Runs as the first member is initialised, so a bad policy throws before the
+// back-end thread (the last member) exists; the constructor body must not.
+const BudgetPolicyOptions& Checked(const BudgetPolicyOptions& policy) {
+  if (auto e = policy.Check(); !e.empty()) throw std::invalid_argument("budget policy: " + e);
+  return policy;
+}
+
+}  // namespace
 
 EdgecarvePipeline::EdgecarvePipeline(const FrontendOptions& frontend_options,
                                      const CarverOptions& carver_options,
-                                     const PinholeIntrinsics& intrinsics, RetiredSurfaceSink* sink)
-    : frontend_(frontend_options, intrinsics),
+                                     const PinholeIntrinsics& intrinsics, RetiredSurfaceSink* sink,
+                                     const BudgetPolicyOptions& budget_policy)
+    : budget_policy_(Checked(budget_policy)),
+      frontend_(frontend_options, intrinsics),
       carver_(carver_options, sink),
       mesh_(std::make_shared<const TriangleMesh>()),
       backend_([this] { BackendLoop(); }) {}
@@ -42,12 +54,12 @@ void EdgecarvePipeline::BackendLoop() {
     try {
       stats = carver_.Update(update);
       // The live mesh is extracted when the back-end has caught up, or when
-      // the published one is older than kMeshRefreshNs: while updates wait,
+      // the published one is older than mesh_refresh_ns: while updates wait,
       // extracting after each would only put the back-end further behind.
       bool extract = false;
       {
         std::lock_guard<std::mutex> guard(mutex_);
-        extract = waiting_.empty() || start - last_extract_ns_ >= kMeshRefreshNs;
+        extract = waiting_.empty() || start - last_extract_ns_ >= budget_policy_.mesh_refresh_ns;
       }
       if (extract) {
         mesh = std::make_shared<TriangleMesh>();
@@ -99,15 +111,10 @@ FrameWork EdgecarvePipeline::ProcessFrame(const Frame& frame, const Rigid3d& wor
                                           DurationNs budget_ns, int degrade_level) {
   FrameWork work;
   const TimestampNs start = MonotonicNowNs();
-  DurationNs frontend_budget = 0;
-  if (budget_ns > 0) {
-    const double share = std::max(0.4, 1.0 - 0.15 * degrade_level);
-    frontend_budget = static_cast<DurationNs>(static_cast<double>(budget_ns) * share);
-  }
+  const DurationNs frontend_budget = FrontendBudgetNs(budget_policy_, budget_ns, degrade_level);
   FrontendResult result = frontend_.ProcessFrame(frame, world_from_camera, frontend_budget);
   work.frontend_ns = MonotonicNowNs() - start;
-  const std::size_t max_waiting =
-      budget_ns > 0 ? static_cast<std::size_t>(degrade_level) + 1 : kLosslessQueue;
+  const std::size_t max_waiting = MaxWaitingUpdates(budget_policy_, budget_ns, degrade_level);
   if (result.update) {
     work.keyframe = true;
     work.new_points = result.update->points.size();

@@ -4,17 +4,16 @@
 // The back-end runs on its own thread, so on a 2-core vehicle computer the
 // carving of one keyframe overlaps the tracking of the next frames.
 //
-// Budget policy (per frame, budget_ns > 0; docs/DAEMON.md "Budget"):
-//  - the front-end gets budget * (1 - 0.15 * level), at least 40%; under
-//    its budget it tracks fewer points and starts fewer new edge-points;
-//  - keyframe updates wait for the back-end in a queue; at degradation
-//    level L up to L + 1 may wait (rays and growing deferred, never
-//    dropped); a further update makes the core thread wait for room, which
-//    shows as an overrun and raises the level;
-//  - budget_ns <= 0 (lossless): up to kLosslessQueue updates wait.
+// Budget policy: BudgetController (daemon/budget.h) sets the level; here,
+// per frame, the front-end gets FrontendBudgetNs of the budget (under it, it
+// tracks fewer points and starts fewer new edge-points), and keyframe
+// updates wait for the back-end in a queue of MaxWaitingUpdates (rays and
+// growing deferred, never dropped); a further update makes the core thread
+// wait for room, which shows as an overrun and raises the level.
 // Retired surface goes to the sink given at construction, from the back-end
 // thread (ChunkStore::Append is thread-safe). The live mesh is re-extracted
-// when the back-end has caught up, at least every second otherwise.
+// when the back-end has caught up, at least every
+// BudgetPolicyOptions::mesh_refresh_ns otherwise.
 // Threading: the core thread makes every call; the carver and the sink are
 // used only by the back-end thread; everything they share is under mutex_.
 #pragma once
@@ -29,6 +28,7 @@
 #include "core/common/camera.h"
 #include "core/frontend/edge_point_frontend.h"
 #include "core/mesh/ply.h"
+#include "daemon/budget.h"
 #include "daemon/map_builder.h"
 
 namespace edgecarve {
@@ -37,7 +37,8 @@ class EdgecarvePipeline final : public MapBuilder {
  public:
   // Throws std::invalid_argument for invalid options or intrinsics.
   EdgecarvePipeline(const FrontendOptions& frontend_options, const CarverOptions& carver_options,
-                    const PinholeIntrinsics& intrinsics, RetiredSurfaceSink* sink);
+                    const PinholeIntrinsics& intrinsics, RetiredSurfaceSink* sink,
+                    const BudgetPolicyOptions& budget_policy = BudgetPolicyOptions());
   ~EdgecarvePipeline() override;
   EdgecarvePipeline(const EdgecarvePipeline&) = delete;
   EdgecarvePipeline& operator=(const EdgecarvePipeline&) = delete;
@@ -56,15 +57,13 @@ class EdgecarvePipeline final : public MapBuilder {
   const PlyPointCloud& AcceptedPoints() const { return accepted_points_; }
 
  private:
-  static constexpr std::size_t kLosslessQueue = 2;
-  static constexpr DurationNs kMeshRefreshNs = 1'000'000'000;  // 1 s
-
   void BackendLoop();
   // Blocks until at most `max_waiting` updates wait; returns the time waited.
   DurationNs WaitForRoom(std::size_t max_waiting);
   // Back-end time spent since the last call (updates and mesh extraction).
   DurationNs TakeBackendTime();
 
+  BudgetPolicyOptions budget_policy_;
   EdgePointFrontend frontend_;
   Carver carver_;  // back-end thread only
   bool keep_points_ = false;
@@ -80,9 +79,9 @@ class EdgecarvePipeline final : public MapBuilder {
   CarverStats last_stats_;
   std::uint64_t backend_failures_ = 0;
   std::uint64_t updates_with_cameras_outside_o_ = 0;
-  DurationNs backend_time_ns_ = 0;  // since the last TakeBackendTime()
+  DurationNs backend_time_ns_ = 0;   // since the last TakeBackendTime()
   TimestampNs last_extract_ns_ = 0;  // back-end thread only
-  std::thread backend_;  // last: started once everything above exists
+  std::thread backend_;              // last: started once everything above exists
 };
 
 }  // namespace edgecarve

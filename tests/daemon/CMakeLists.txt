@@ -2,6 +2,7 @@ edgecarve_add_test(NAME daemon/config SRCS config_test.cc LINK edgecarve_daemon)
 target_compile_definitions(test_daemon_config PRIVATE EDGECARVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 edgecarve_add_test(NAME daemon/queues SRCS spsc_ring_test.cc frame_queue_test.cc pose_track_test.cc
   LINK edgecarve_daemon LABELS threads)
+edgecarve_add_test(NAME daemon/budget SRCS budget_test.cc LINK edgecarve_daemon)
 edgecarve_add_test(NAME daemon/core_loop SRCS core_loop_test.cc LINK edgecarve_daemon
   LABELS threads)
 edgecarve_add_test(NAME daemon/snapshots SRCS snapshot_test.cc LINK edgecarve_daemon
