@@ -1,5 +1,6 @@
-// Bridged joins: a free cell that the single-cell test refuses joins O
-// together with the few extra cells that keep every vertex regular.
+// Bridged changes: a cell that the single-cell test refuses joins O (or
+// leaves it) together with the few extra cells that keep every vertex
+// regular.
 //
 // The common refusal is a point seen by several cameras: each of its rays
 // carves the cells around its own direction, so the free cells at the
@@ -41,10 +42,12 @@ void Carver::Impl::TrialFlip(Cell c) const {
   }
 }
 
-// The cells of v's star to add so that O's part of v's link becomes one
-// disc: components of O joined along cheapest paths (a free cell costs 1,
-// a cell no ray traversed 3), then every hole but the largest filled. False
-// when that needs more than `budget` cells or a cell that may not change.
+// The cells of v's star to change so that the part of v's link on the side
+// being grown (O when adding, the rest when removing) becomes one disc: its
+// components joined along cheapest paths (adding prefers traversed cells,
+// removing untraversed ones: 1 against 3), then every hole but one filled.
+// False when that needs more than `budget` cells or a cell that may not
+// change.
 bool Carver::Impl::BridgeAt(Vertex v, bool adding, bool any_cell, std::size_t budget,
                             std::vector<Cell>* bridge) const {
   bridge->clear();

@@ -239,6 +239,8 @@ class Carver::Impl {
   void MarkBodyCells();
   // carver_bridge.cc
   bool Changeable(Cell c, bool adding, bool any_cell) const;
+  // Toggles c's O flag and its vertices' O counts, not the boundary
+  // bookkeeping of SetO: a tentative change, undone by a second call.
   void TrialFlip(Cell c) const;
   bool BridgeAt(Vertex v, bool adding, bool any_cell, std::size_t budget,
                 std::vector<Cell>* bridge) const;

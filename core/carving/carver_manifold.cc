@@ -218,16 +218,7 @@ bool Carver::Impl::EvaluateGroupChange(Vertex v, bool adding, std::vector<Cell>*
   }
   if (group->empty()) return false;
   // Trial flip, o_cells included (the regularity test reads it).
-  auto flip = [&](bool into_o) {
-    for (const Cell& c : *group) {
-      c->info().flags ^= kInO;
-      for (int i = 0; i < 4; ++i) {
-        std::uint32_t& n = c->vertex(i)->info().o_cells;
-        n = into_o ? n + 1 : n - 1;
-      }
-    }
-  };
-  flip(adding);
+  for (const Cell& c : *group) TrialFlip(c);
   // v first (its star is at hand): it is in every changed cell, so it is
   // the likeliest to fail.
   bool ok = carving_internal::IsRegularStar(v, cells, &scratch_.manifold);
@@ -250,7 +241,7 @@ bool Carver::Impl::EvaluateGroupChange(Vertex v, bool adding, std::vector<Cell>*
       }
     }
   }
-  flip(!adding);
+  for (const Cell& c : *group) TrialFlip(c);
   return ok;
 }
 
