@@ -57,10 +57,10 @@ bool TetMeetsBox(const Eigen::Vector3d (&t)[4], const std::vector<double>& b) {
 // convex, so the cells meeting it are connected). Flags live as long as
 // their cell: cells an insertion creates get them here again, before growing.
 void Carver::Impl::MarkBodyCells() {
+  body_outside_o_.clear();  // handles of an earlier update may be gone
   if (!options_.HasBody() || !have_camera_ || dt_.dimension() < 3) return;
   const double r2 = options_.body_refresh_m * options_.body_refresh_m;
   std::vector<Cell>& queue = scratch_.body_queue;
-  body_outside_o_.clear();
   for (CameraRecord& cam : cameras_) {
     if (!cam.alive) continue;
     const Eigen::Vector3d centre(cam.center.x(), cam.center.y(), cam.center.z());
