@@ -286,21 +286,13 @@ TEST_F(DurableMapTest, FullTmpfsKeepsServingSaysSoAndDamagesNothing) {
   const fs::path state = dir_ / "small";
   fs::create_directories(state);
   std::string probe;
-  if (testing::RunCommand(
-          "unshare -m sh -c 'mount -t tmpfs -o size=1m edgecarve-probe " + state.string() + "'",
-          &probe) != 0) {
+  std::vector<std::string> args = reliability::OnPrivateTmpfs(state, &probe);
+  if (args.empty()) {
     GTEST_SKIP() << "cannot mount a tmpfs in a private mount namespace (needs CAP_SYS_ADMIN): "
                  << probe;
   }
   const double scale = FromEnv("EDGECARVE_DURABLE_SCALE", 5);
   WriteConfig(RealtimeNowNs() + 2 * kSecond, scale, "map: {min_free_mb: 1}\n");
-  std::vector<std::string> args = {
-      "/usr/bin/unshare",
-      "-m",
-      "/bin/sh",
-      "-c",
-      "mount -t tmpfs -o size=16m edgecarve-state \"$0\" && exec \"$@\"",
-      state.string()};
   for (const std::string& a : Args(state)) args.push_back(a);
   args.pop_back();  // no --once: it keeps serving the map
   testing::NotifyListener notify(dir_ / "notify.sock");

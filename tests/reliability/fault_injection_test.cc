@@ -164,19 +164,11 @@ void FullThenRecovered(ChildProcess& daemon, const std::function<std::string()>&
 TEST_F(FaultInjectionTest, FullSnapshotDirectoryKeepsTheLastSnapshotAndRecovers) {
   fs::create_directories(State());
   std::string probe;
-  if (testing::RunCommand(
-          "unshare -m sh -c 'mount -t tmpfs -o size=1m edgecarve-probe " + State().string() + "'",
-          &probe) != 0) {
+  std::vector<std::string> args = reliability::OnPrivateTmpfs(State(), &probe);
+  if (args.empty()) {
     GTEST_SKIP() << "cannot mount a tmpfs in a private mount namespace (needs CAP_SYS_ADMIN): "
                  << probe;
   }
-  std::vector<std::string> args = {
-      "/usr/bin/unshare",
-      "-m",
-      "/bin/sh",
-      "-c",
-      "mount -t tmpfs -o size=16m edgecarve-state \"$0\" && exec \"$@\"",
-      State().string()};
   for (const std::string& a :
        DaemonArgs(*long_drive_, "realtime", "snapshots: {period_s: 0.5, keep: 2}\n")) {
     args.push_back(a);

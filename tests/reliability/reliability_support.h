@@ -148,6 +148,23 @@ inline ::testing::AssertionResult IsSoundMesh(const PlyCheck& check) {
   return ::testing::AssertionSuccess();
 }
 
+// The start of a command that runs the arguments appended to it with `dir`
+// a 16 MiB tmpfs in a private mount namespace (unshare -m). Empty, with the
+// reason in *why, when this machine cannot mount one (needs CAP_SYS_ADMIN).
+inline std::vector<std::string> OnPrivateTmpfs(const fs::path& dir, std::string* why) {
+  if (testing::RunCommand(
+          "unshare -m sh -c 'mount -t tmpfs -o size=1m edgecarve-probe " + dir.string() + "'",
+          why) != 0) {
+    return {};
+  }
+  return {"/usr/bin/unshare",
+          "-m",
+          "/bin/sh",
+          "-c",
+          "mount -t tmpfs -o size=16m edgecarve-state \"$0\" && exec \"$@\"",
+          dir.string()};
+}
+
 // The temporary files WriteFileAtomically and ReplaceSymlinkAtomically leave
 // when the process dies between creating and renaming them.
 inline int TemporaryFiles(const fs::path& dir) {
