@@ -79,21 +79,25 @@ TEST(KittiEndToEnd, PlainReplayKeepsSurfaceAndFreeSpace) {
   EXPECT_GT(topology["triangles"].get<int>(), 20000);
 
   // Free space: measured 32.3 % of the laser rays blocked, 44 % in the worst
-  // frame and 0.00 m^2 in the driven corridor (65 %, 100 % and 19.7 m^2
-  // before bridges and the body box, docs/CARVING.md). The margins are for
+  // frame, 5.4 % blocked by mesh farther than 0.5 m from every return (false
+  // walls; the rest graze a true surface) and 0.00 m^2 in the driven corridor
+  // (65 %, 100 %, 43 % and 19.7 m^2 before bridges and the body box,
+  // docs/CARVING.md). The margins are for
   // changes elsewhere that move a few points, not for noise: the run is
   // deterministic.
   const nlohmann::json& free_space = result["free_space"];
   const double blocked = free_space["laser"]["blocked"].get<double>();
   const double worst = free_space["laser"]["worst"][0]["blocked"].get<double>();
   const double corridor = free_space["corridor"]["area_m2"].get<double>();
+  const double off_surface = free_space["laser_off_surface"]["share"].get<double>();
   EXPECT_LT(blocked, 0.36);
   EXPECT_LT(worst, 0.50);
+  EXPECT_LT(off_surface, 0.08);
   EXPECT_LT(corridor, 0.1);
   std::cout << "KITTI end to end: gt -> mesh mean " << gt_to_mesh << " m, F-score " << fscore
-            << ", laser rays blocked " << blocked << " (worst frame " << worst << "), corridor "
-            << corridor << " m^2, " << topology["triangles"].get<int>() << " triangles, "
-            << snapshots << " snapshots\n";
+            << ", laser rays blocked " << blocked << " (worst frame " << worst
+            << ", off the surface " << off_surface << "), corridor " << corridor << " m^2, "
+            << topology["triangles"].get<int>() << " triangles, " << snapshots << " snapshots\n";
 
   // One set of defaults: the installed configuration gives the same map.
   const TempDir installed_dir;

@@ -15,6 +15,7 @@
 #include "core/mesh/ply.h"
 #include "drivers/replay/kitti_raw.h"
 #include "tools/eval/artifacts.h"
+#include "tools/eval/distance.h"
 #include "tools/eval/free_space.h"
 #include "tools/eval/ground_truth.h"
 #include "tools/eval/metrics.h"
@@ -254,6 +255,20 @@ FreeSpaceReport RunFreeSpace(const Arguments& args, const KittiRawDrive& drive,
         [&](std::size_t i) { return DriveLaserScan(drive, gt.views[i].frame); }, caster, options);
     report.laser = laser->laser;
     report.camera = laser->camera;
+    // The exact surface where there is one, else the scans' returns.
+    std::optional<TriangleDistance> to_surface;
+    std::optional<PointDistance> to_returns;
+    if (gt_mesh != nullptr) {
+      to_surface.emplace(*gt_mesh);
+    } else {
+      to_returns.emplace(gt.points);
+    }
+    report.laser_off_surface = BlockedOffSurface(
+        *laser, gt.views,
+        [&](const Eigen::Vector3d& p) {
+          return to_surface ? to_surface->Nearest(p).distance : to_returns->Nearest(p).distance;
+        },
+        options.tau_m, options.num_threads);
   } else {
     notes->push_back("no Velodyne scans: laser and camera free-space tests skipped");
   }

@@ -395,6 +395,47 @@ LaserRayTests LaserFreeSpace(const std::vector<CameraView>& views,
   return tests;
 }
 
+double OffSurfaceReport::Share() const {
+  return rays == 0 ? 0.0 : static_cast<double>(off_surface) / static_cast<double>(rays);
+}
+
+double OffSurfaceReport::ShareOfBlocked() const {
+  return blocked == 0 ? 0.0 : static_cast<double>(off_surface) / static_cast<double>(blocked);
+}
+
+OffSurfaceReport BlockedOffSurface(
+    const LaserRayTests& tests, const std::vector<CameraView>& views,
+    const std::function<double(const Eigen::Vector3d&)>& distance_to_truth, double distance_m,
+    int num_threads) {
+  OffSurfaceReport report;
+  report.distance_m = distance_m;
+  report.rays = tests.rays.size();
+  std::vector<std::uint8_t> off(tests.rays.size(), 0);
+  ParallelFor(tests.rays.size(), num_threads, [&](std::size_t k) {
+    const LaserRay& ray = tests.rays[k];
+    if (ray.laser != RayClass::kBlocked) return;
+    off[k] = distance_to_truth(ray.laser_hit.cast<double>()) > distance_m ? 1 : 0;
+  });
+  std::vector<std::size_t> frame_rays(views.size(), 0);
+  std::vector<std::size_t> frame_off(views.size(), 0);
+  for (std::size_t k = 0; k < tests.rays.size(); ++k) {
+    const LaserRay& ray = tests.rays[k];
+    ++frame_rays[ray.view];
+    if (ray.laser == RayClass::kBlocked) ++report.blocked;
+    report.off_surface += off[k];
+    frame_off[ray.view] += off[k];
+  }
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    if (frame_rays[i] == 0) continue;
+    const double share = static_cast<double>(frame_off[i]) / static_cast<double>(frame_rays[i]);
+    if (share > report.worst_share) {
+      report.worst_share = share;
+      report.worst_frame = views[i].frame;
+    }
+  }
+  return report;
+}
+
 RayTestReport SurfaceFreeSpace(const TriangleMesh& surface, const PinholeIntrinsics& intrinsics,
                                const std::vector<CameraView>& views, const MeshRayCaster& mesh,
                                const FreeSpaceOptions& options) {

@@ -177,6 +177,29 @@ LaserRayTests LaserFreeSpace(const std::vector<CameraView>& views,
 // laser centre.
 LaserScan DriveLaserScan(const KittiRawDrive& drive, std::size_t frame);
 
+// Blocked laser rays split by where their first hit lies. A hit within
+// `distance_m` of the ground truth (the returns of every used frame, or the
+// exact surface) is surface where a surface is, crossed early by a ray that
+// grazes it: mostly road and walls seen at a low angle, whose mesh lies a
+// few centimetres off (at 20 m, 5 cm of height puts the hit 0.6 m early). A
+// hit farther away is matter where no sensor saw any: a false wall.
+struct OffSurfaceReport {
+  double distance_m = 0.0;
+  std::size_t rays = 0;         // all laser rays of the test
+  std::size_t blocked = 0;      // of which blocked
+  std::size_t off_surface = 0;  // of which blocked with the hit off the surface
+  std::size_t worst_frame = 0;  // frame with the highest off-surface share of its rays
+  double worst_share = 0.0;
+  double Share() const;  // off_surface / rays (0 without rays)
+  double ShareOfBlocked() const;
+};
+
+// `distance_to_truth(p)` is the distance from p to the ground truth, metres.
+OffSurfaceReport BlockedOffSurface(
+    const LaserRayTests& tests, const std::vector<CameraView>& views,
+    const std::function<double(const Eigen::Vector3d&)>& distance_to_truth, double distance_m,
+    int num_threads);
+
 // Rays from camera 0 to the exact surface: the surface rendered into each
 // view, on a grid of every options.gt_pixel_step-th pixel, within
 // max_range_m of the camera centre. Bands by range from the camera centre.
@@ -213,8 +236,9 @@ struct FreeSpaceReport {
   double tau_m = 0.0;
   std::size_t ray_stride = 1;
   int gt_pixel_step = 0;
-  std::optional<RayTestReport> laser;   // none without Velodyne scans
-  std::optional<RayTestReport> camera;  // none without Velodyne scans
+  std::optional<RayTestReport> laser;                 // none without Velodyne scans
+  std::optional<RayTestReport> camera;                // none without Velodyne scans
+  std::optional<OffSurfaceReport> laser_off_surface;  // none without Velodyne scans
   std::optional<CorridorReport> corridor;
   std::string camera_height_source;  // "velodyne", "default" or "body_box" (given)
   double camera_height_m = 0.0;

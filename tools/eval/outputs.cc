@@ -85,6 +85,14 @@ nlohmann::json RayTestJson(const RayTestReport& r) {
   return json;
 }
 
+nlohmann::json OffSurfaceJson(const OffSurfaceReport& r) {
+  return {{"distance_m", r.distance_m},
+          {"rays", r.off_surface},
+          {"share", r.Share()},
+          {"share_of_blocked", r.ShareOfBlocked()},
+          {"worst_frame", {{"frame", r.worst_frame}, {"share", r.worst_share}}}};
+}
+
 nlohmann::json FreeSpaceJson(const FreeSpaceReport& f) {
   nlohmann::json json = {
       {"tau_m", f.tau_m},
@@ -92,6 +100,8 @@ nlohmann::json FreeSpaceJson(const FreeSpaceReport& f) {
       {"laser", f.laser ? RayTestJson(*f.laser) : nlohmann::json()},
       {"camera", f.camera ? RayTestJson(*f.camera) : nlohmann::json()},
       {"gt_surface", f.gt_surface ? RayTestJson(*f.gt_surface) : nlohmann::json()},
+      {"laser_off_surface",
+       f.laser_off_surface ? OffSurfaceJson(*f.laser_off_surface) : nlohmann::json()},
       {"pictures", f.pictures},
       {"seconds", f.seconds},
   };
@@ -180,6 +190,13 @@ std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalRe
     if (f.ray_stride > 1) out << ", every " << f.ray_stride << "th return";
     out << "\n";
     if (f.laser) out << RayTestText("laser rays   ", *f.laser);
+    if (f.laser_off_surface) {
+      const OffSurfaceReport& o = *f.laser_off_surface;
+      out << "  off surface  " << Percent(o.Share()) << " of the laser rays blocked farther than "
+          << o.distance_m << " m from the ground truth (" << Percent(o.ShareOfBlocked())
+          << " of the blocked; the rest graze a true surface), worst frame " << o.worst_frame
+          << " (" << Percent(o.worst_share) << ")\n";
+    }
     if (f.camera) out << RayTestText("camera rays  ", *f.camera);
     if (f.gt_surface) out << RayTestText("gt surface   ", *f.gt_surface);
     if (f.corridor) {

@@ -178,6 +178,39 @@ TEST(FreeSpaceRays, WallAtTheReturnsAgreesAndASheetBlocksExactlyItsRays) {
               2.0);
 }
 
+TEST(FreeSpaceRays, BlockedRaysSplitByTheirHitsDistanceToTheTruth) {
+  const std::vector<CameraView> views = {ForwardCamera(7, 0.0), ForwardCamera(8, 1.0)};
+  auto scan = [&](std::size_t i) {
+    return WallScan(views[i].world_from_camera.translation(), 20.0);
+  };
+  const FreeSpaceOptions options;
+  auto to_wall = [](const Eigen::Vector3d& p) { return std::abs(p.z() - 20.0); };
+  // A sheet 0.7 m in front of the wall blocks its rays (tau 0.5 m) but lies
+  // within 1 m of the truth; a sheet at 8 m lies 12 m off it.
+  TriangleMesh mesh = testing::Square(-40, 40, -10, 10, 20.0, 4);
+  Append(mesh, testing::Square(-1.01, 1.01, -0.51, 0.49, 19.3, 2));
+  const LaserRayTests near = LaserFreeSpace(views, KittiLike(), scan, MeshRayCaster(mesh), options);
+  ASSERT_GT(near.laser.overall.blocked, 50U);
+  const OffSurfaceReport grazing = BlockedOffSurface(near, views, to_wall, 1.0, 2);
+  EXPECT_EQ(grazing.rays, near.rays.size());
+  EXPECT_EQ(grazing.blocked, near.laser.overall.blocked);
+  EXPECT_EQ(grazing.off_surface, 0U);
+  EXPECT_EQ(grazing.Share(), 0.0);
+  // With a 0.5 m distance the same hits are off the surface.
+  EXPECT_EQ(BlockedOffSurface(near, views, to_wall, 0.5, 2).off_surface, grazing.blocked);
+
+  // Beside the near sheet's rays, so that both sheets block some.
+  Append(mesh, testing::Square(2.01, 4.01, -0.51, 0.49, 8.0, 2));
+  const LaserRayTests far = LaserFreeSpace(views, KittiLike(), scan, MeshRayCaster(mesh), options);
+  const OffSurfaceReport wall = BlockedOffSurface(far, views, to_wall, 1.0, 1);
+  EXPECT_GT(wall.off_surface, 0U);
+  EXPECT_LT(wall.off_surface, wall.blocked);
+  EXPECT_DOUBLE_EQ(wall.ShareOfBlocked(), static_cast<double>(wall.off_surface) / wall.blocked);
+  // The nearer camera sees the near sheet larger.
+  EXPECT_EQ(wall.worst_frame, 8U);
+  EXPECT_GT(wall.worst_share, wall.Share());
+}
+
 TEST(FreeSpaceRays, ExactSurfaceRaysOnAPixelGrid) {
   const std::vector<CameraView> views = {ForwardCamera(0, 0.0)};
   const TriangleMesh wall = testing::Square(-40, 40, -10, 10, 20.0, 4);
