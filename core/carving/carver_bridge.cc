@@ -20,7 +20,7 @@ using carving_internal::kInO;
 using carving_internal::kLocked;
 using carving_internal::kRetired;
 
-constexpr std::uint32_t kNone = ~std::uint32_t{0};
+constexpr std::uint32_t kNone = carving_internal::AddressIndex::kNotFound;
 
 }  // namespace
 
@@ -57,10 +57,10 @@ bool Carver::Impl::BridgeAt(Vertex v, bool adding, bool any_cell, std::size_t bu
     s.star.assign(begin, begin + size);
   }
   const std::size_t n = s.star.size();
-  auto index_of = [&](Cell c) -> std::uint32_t {
-    const auto it = std::find(s.star.begin(), s.star.end(), c);
-    return it == s.star.end() ? kNone : static_cast<std::uint32_t>(it - s.star.begin());
-  };
+  s.index.Reset(n);
+  for (std::size_t k = 0; k < n; ++k)
+    s.index.FindOrInsert(&*s.star[k], static_cast<std::uint32_t>(k));
+  auto index_of = [&](Cell c) { return s.index.Find(&*c); };
   s.adjacent.assign(n * 3, kNone);
   s.in.assign(n, 0);
   for (std::size_t k = 0; k < n; ++k) {

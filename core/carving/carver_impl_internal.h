@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/carving/address_index_internal.h"
 #include "core/carving/carver.h"
 #include "core/carving/carver_types_internal.h"
 #include "core/carving/manifold_tests_internal.h"
@@ -372,7 +373,8 @@ class Carver::Impl {
   // another that uses the same; what they hold means nothing between calls.
   struct BridgeScratch {
     std::vector<Cell> star;
-    std::vector<std::uint32_t> adjacent;  // 3 per star cell: neighbours across facets at v
+    carving_internal::AddressIndex index;  // star cell -> its index in `star`
+    std::vector<std::uint32_t> adjacent;   // 3 per star cell: neighbours across facets at v
     std::vector<std::uint8_t> in;
     std::vector<std::uint32_t> label;
     std::vector<std::uint32_t> queue;
@@ -407,7 +409,7 @@ class Carver::Impl {
   mutable std::uint32_t star_pass_ = 0;
   mutable bool star_pass_active_ = false;
 
-  std::vector<Cell> dirty_;   // cells whose vote may have risen in this update
+  std::vector<Cell> dirty_;  // cells whose vote may have risen in this update
   // Body cells not in O when MarkBodyCells ran (valid until the topology changes).
   std::vector<Cell> body_outside_o_;
   std::vector<Cell> shrunk_;  // cells removed from O in this update

@@ -90,16 +90,21 @@ bool IsRegularStar(Vertex v, const Cell* star, std::size_t size, ManifoldScratch
   if (!any_in || !any_out) return true;
   using LinkVertex = ManifoldScratch::LinkVertex;
   std::vector<LinkVertex>& link = scratch->link;
+  AddressIndex& index = scratch->link_index;
   link.clear();
+  // The link has fewer vertices than the star has cells (Euler: a closed
+  // triangulated sphere has V = F / 2 + 2 <= F for F >= 4).
+  index.Reset(size + 2);
   auto add_half = [&](Vertex a, Vertex b) {
-    for (LinkVertex& lv : link) {
-      if (lv.v == a) {
-        if (lv.degree >= 2) return false;
-        lv.n[lv.degree++] = b;
-        return true;
-      }
+    const auto next = static_cast<std::uint32_t>(link.size());
+    const std::uint32_t k = index.FindOrInsert(&*a, next);
+    if (k == next) {
+      link.push_back({a, {b, Vertex()}, 1});
+      return true;
     }
-    link.push_back({a, {b, Vertex()}, 1});
+    LinkVertex& lv = link[k];
+    if (lv.degree >= 2) return false;
+    lv.n[lv.degree++] = b;
     return true;
   };
   for (const Cell* it = star; it != star_end; ++it) {
@@ -127,10 +132,7 @@ bool IsRegularStar(Vertex v, const Cell* star, std::size_t size, ManifoldScratch
   Vertex cur = link.front().v;
   std::size_t steps = 0;
   do {
-    const LinkVertex* lv = nullptr;
-    for (const LinkVertex& x : link) {
-      if (x.v == cur) lv = &x;
-    }
+    const LinkVertex* lv = &link[index.Find(&*cur)];
     const Vertex next = (lv->n[0] != prev) ? lv->n[0] : lv->n[1];
     prev = cur;
     cur = next;

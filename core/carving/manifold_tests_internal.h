@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/carving/address_index_internal.h"
 #include "core/carving/carver_types_internal.h"
 
 namespace edgecarve::carving_internal {
@@ -21,6 +22,7 @@ struct ManifoldScratch {
   };
   std::vector<Cell> cells;
   std::vector<LinkVertex> link;
+  AddressIndex link_index;  // link vertex -> its index in `link`
 };
 
 // Litvinov & Lhuillier's single-tetrahedron test, short-circuited by the
