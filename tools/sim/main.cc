@@ -47,6 +47,8 @@ Camera:
 Scene:
   --tile-length M        streaming tile length [50]
   --moving-car           add an oncoming car (dynamic, not in gt_mesh.ply)
+  --traffic              add movers: the oncoming car, two cars ahead pulling away, a crossing
+                         car, a pedestrian (dynamic, not in gt_mesh.ply; boxes in movers.txt)
 Lidar:
   --no-lidar             no velodyne_points
   --lidar-azimuth-steps N  firings per revolution per beam [1000]
@@ -183,6 +185,8 @@ Command Parse(int argc, char** argv) {
       o.tile_length_m = ParseDouble(flag, value());
     } else if (flag == "--moving-car") {
       o.moving_car = true;
+    } else if (flag == "--traffic") {
+      o.traffic = true;
     } else if (flag == "--no-lidar") {
       o.lidar = false;
     } else if (flag == "--lidar-azimuth-steps") {

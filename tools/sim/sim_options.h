@@ -46,6 +46,10 @@ struct SimOptions {
   // Scene.
   double tile_length_m = 50.0;  // scene generated and dropped in tiles of this path length
   bool moving_car = false;      // an oncoming car in the left lane (not in gt_mesh.ply)
+  // Movers (implies the oncoming car): two cars ahead in the ego lane pulling
+  // away at +1.5 and +4 m/s, a crossing car, a pedestrian walking toward the
+  // vehicle on the right sidewalk; none in gt_mesh.ply, all in movers.txt.
+  bool traffic = false;
 
   // Lidar (HDL-64E-like, instantaneous scan at the frame time).
   bool lidar = true;

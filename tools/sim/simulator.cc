@@ -21,10 +21,6 @@ constexpr double kBehindNoLidarM = 20.0;  // scene kept behind without lidar, m
 // a seed gives the same street with and without lidar or any lidar range
 // (tiles outside the kept window are generated and dropped at once).
 constexpr double kSceneStartBehindM = 310.0;
-constexpr double kCarSpeed = 8.0;         // oncoming car, m/s
-constexpr double kCarSpawnAhead = 120.0;  // where it appears, m ahead
-constexpr double kCarCycle = 160.0;       // it reappears after passing 40 m behind
-constexpr double kCarPhase = 40.0;        // at the start it is 80 m ahead
 constexpr int kToneSteps = 16384;
 constexpr double kToneMax = 1.6;  // radiance range of the tone table (1 and above -> 255)
 constexpr double kGamma = 1.0 / 2.2;
@@ -51,9 +47,9 @@ Simulator::Simulator(const SimOptions& options)
   generator_ = std::make_unique<TileGenerator>(&path_, options_.seed, options_.tile_length_m,
                                                -rig_.imu_height_m, first_index);
   renderer_ = std::make_unique<Renderer>(rig_.intrinsics, options_.supersampling);
-  if (options_.moving_car) {
-    Rng rng(HashCombine(options_.seed, 0xCA7));
-    AddCar(&car_local_, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), rng);
+  if (options_.moving_car || options_.traffic) {
+    traffic_ = std::make_unique<Traffic>(options_.seed, !options_.traffic, -rig_.imu_height_m,
+                                         options_.speed_mps);
   }
   tone_lut_.resize(kToneSteps);
   for (int i = 0; i < kToneSteps; ++i) {
@@ -101,31 +97,11 @@ void Simulator::PrepareFrame(int k) {
   const Rigid3d world_from_imu = trajectory_->ReaderWorldFromImu(true_record_);
   world_from_camera_ = world_from_imu * rig_.ImuFromCamera();
   world_from_velodyne_ = world_from_imu * rig_.ImuFromVelodyne();
-  if (options_.moving_car) PlaceMovingCar(tau_);
+  if (traffic_) PlaceMovers(tau_);
 }
 
-void Simulator::PlaceMovingCar(double tau) {
-  const double closing = options_.speed_mps + kCarSpeed;
-  const double s_ego = trajectory_->ArcLength(tau);
-  const double s_car = s_ego + kCarSpawnAhead - std::fmod(closing * tau + kCarPhase, kCarCycle);
-  const PathPoint p = path_.At(s_car);
-  Eigen::Matrix3d axes;
-  axes.col(0) = Eigen::Vector3d(-p.Tangent().x(), -p.Tangent().y(), 0.0);
-  axes.col(1) = Eigen::Vector3d(-p.Left().x(), -p.Left().y(), 0.0);
-  axes.col(2) = Eigen::Vector3d::UnitZ();
-  const Eigen::Vector2d at = p.Offset(RoadLayout::kLaneWidth);
-  const Eigen::Vector3d origin(at.x(), at.y(), -rig_.imu_height_m);
-  car_world_ = car_local_;
-  car_world_.bounds.setEmpty();
-  for (Eigen::Vector3d& v : car_world_.vertices) v = origin + axes * v;
-  for (ScenePart& part : car_world_.parts) {
-    part.box.setEmpty();
-    for (std::uint32_t i = 0; i < part.num_vertices; ++i) {
-      part.box.extend(car_world_.vertices[part.first_vertex + i]);
-    }
-    car_world_.bounds.extend(part.box);
-  }
-  if (options_.lidar) car_bvh_.Build(car_world_);
+void Simulator::PlaceMovers(double tau) {
+  traffic_->Place(path_, tau, trajectory_->ArcLength(tau), options_.lidar);
 }
 
 Rigid3d Simulator::CameraPoseAt(double tau) {
@@ -141,14 +117,18 @@ GrayImage Simulator::RenderImage() {
     if (samples > 1) {
       const double dt = options_.exposure_time_s * ((i + 0.5) / samples - 0.5);
       pose = CameraPoseAt(tau_ + dt);
-      if (options_.moving_car) PlaceMovingCar(tau_ + dt);
+      if (traffic_) PlaceMovers(tau_ + dt);
     }
     render_meshes_.clear();
     for (const SceneTile& tile : tiles_) render_meshes_.push_back(&tile.mesh);
-    if (options_.moving_car) render_meshes_.push_back(&car_world_);
+    if (traffic_) {
+      for (std::size_t m = 0; m < traffic_->size(); ++m) {
+        if (traffic_->Present(m)) render_meshes_.push_back(&traffic_->World(m));
+      }
+    }
     renderer_->Render(render_meshes_, pose, 1.0f / samples, &radiance_);
   }
-  if (samples > 1 && options_.moving_car) PlaceMovingCar(tau_);
+  if (samples > 1 && traffic_) PlaceMovers(tau_);
 
   // Sensor: slow exposure (gain) changes, gamma, read noise.
   const double ev = options_.exposure_variation;
@@ -178,7 +158,11 @@ GrayImage Simulator::RenderImage() {
 void Simulator::ScanLidar(std::vector<LidarPoint>* points) {
   std::vector<LidarTarget> targets;
   for (std::size_t i = 0; i < tiles_.size(); ++i) targets.push_back({&tiles_[i].mesh, &bvhs_[i]});
-  if (options_.moving_car) targets.push_back({&car_world_, &car_bvh_});
+  if (traffic_) {
+    for (std::size_t m = 0; m < traffic_->size(); ++m) {
+      if (traffic_->Present(m)) targets.push_back({&traffic_->World(m), &traffic_->WorldBvh(m)});
+    }
+  }
   LidarOptions lidar;
   lidar.azimuth_steps = options_.lidar_azimuth_steps;
   lidar.max_range_m = options_.lidar_max_range_m;
@@ -204,10 +188,15 @@ DriveSummary WriteDrive(const SimOptions& options, const std::filesystem::path& 
     gt = std::make_unique<GtMeshWriter>(writer.DriveDir() / "gt_mesh.ply", metadata);
     sim.SetTileCallback([&gt](const SceneTile& tile) { gt->Add(tile.mesh); });
   }
+  std::unique_ptr<MoversWriter> movers;
+  if (sim.GetTraffic() != nullptr) {
+    movers = std::make_unique<MoversWriter>(writer.DriveDir() / "movers.txt");
+  }
   std::vector<LidarPoint> points;
   for (int k = 0; k < options.frames; ++k) {
     sim.PrepareFrame(k);
     const TimestampNs t = sim.FrameTime(k);
+    if (movers) movers->Add(k, t, sim.GetTraffic()->Boxes());
     if (options.images) {
       const TimestampNs t0 = MonotonicNowNs();
       const GrayImage image = sim.RenderImage();
@@ -241,6 +230,7 @@ DriveSummary WriteDrive(const SimOptions& options, const std::filesystem::path& 
     summary.gt_vertices = gt->NumVertices();
     summary.gt_triangles = gt->NumTriangles();
   }
+  if (movers) movers->Finish();
   writer.Finish();
   summary.total_seconds = NanosToSeconds(MonotonicNowNs() - start);
   return summary;

@@ -27,6 +27,7 @@
 #include "tools/sim/rig.h"
 #include "tools/sim/sim_options.h"
 #include "tools/sim/tile_generator.h"
+#include "tools/sim/traffic.h"
 #include "tools/sim/trajectory.h"
 
 namespace edgecarve::sim {
@@ -63,16 +64,20 @@ class Simulator {
   void ScanLidar(std::vector<LidarPoint>* points);
 
   const std::deque<SceneTile>& Tiles() const { return tiles_; }
-  // The moving car in the world frame at the prepared frame time (empty if disabled).
-  const SceneMesh& MovingCar() const { return car_world_; }
+  // The oncoming car (mover 0) in the world frame at the prepared frame time
+  // (empty if there are no movers).
+  const SceneMesh& MovingCar() const { return traffic_ ? traffic_->World(0) : no_car_; }
+  // The movers (null without --moving-car or --traffic), placed at the
+  // prepared frame time.
+  const Traffic* GetTraffic() const { return traffic_.get(); }
   const Renderer& GetRenderer() const { return *renderer_; }
   // Meshes handed to the renderer by the last RenderImage: tiles in order,
-  // then the moving car when enabled.
+  // then the present movers.
   const std::vector<const SceneMesh*>& RenderedMeshes() const { return render_meshes_; }
 
  private:
   void StreamTiles(double s);
-  void PlaceMovingCar(double tau);
+  void PlaceMovers(double tau);
   Rigid3d CameraPoseAt(double tau);
 
   SimOptions options_;
@@ -84,8 +89,8 @@ class Simulator {
   std::deque<SceneTile> tiles_;
   std::deque<Bvh> bvhs_;
   std::function<void(const SceneTile&)> on_tile_;
-  SceneMesh car_local_, car_world_;
-  Bvh car_bvh_;
+  std::unique_ptr<Traffic> traffic_;
+  SceneMesh no_car_;
   int frame_ = -1;
   double tau_ = 0.0;
   OxtsRecord true_record_, written_record_;

@@ -1,5 +1,5 @@
 edgecarve_add_test(NAME tools/sim
-  SRCS sim_scene_test.cc
+  SRCS sim_scene_test.cc sim_traffic_test.cc
   LINK edgecarve_sim edgecarve_mesh)
 edgecarve_add_test(NAME tools/sim_drive
   SRCS sim_drive_test.cc sim_determinism_test.cc

@@ -29,6 +29,7 @@ SimOptions EverythingOn() {
   options.seed = 42;
   options.path = PathShape::kSBends;
   options.moving_car = true;
+  options.traffic = true;
   options.motion_blur_samples = 2;
   options.sensor_noise_dn = 2.0;
   options.pose_jitter_m = 0.05;
