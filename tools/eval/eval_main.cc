@@ -1,15 +1,18 @@
 // edgecarve-eval: compares a mesh with the ground truth of the drive it was
 // built from. See docs/EVALUATION.md.
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
 #include <string>
 #include <string_view>
 
+#include "core/carving/map_export.h"
 #include "core/common/error.h"
 #include "core/common/time.h"
 #include "core/mesh/ply.h"
@@ -18,6 +21,7 @@
 #include "tools/eval/free_space.h"
 #include "tools/eval/ground_truth.h"
 #include "tools/eval/metrics.h"
+#include "tools/eval/movers.h"
 #include "tools/eval/outputs.h"
 #include "tools/eval/render.h"
 
@@ -76,6 +80,16 @@ Free space (docs/EVALUATION.md, "Free space"):
   --blocked-view-frame K  also draw frame K's returns by class (needs --out-dir;
                        may be repeated)
 
+Movers (docs/EVALUATION.md, "Movers"; generated drives with --traffic):
+  --movers FILE        mover boxes (default: DRIVE/movers.txt when it exists)
+  --no-movers          skip the mover figures
+  --map FILE           back-end input (edgecarve-map-input, e.g. from
+                       edgecarve-frontend-bench --export-map): points on movers
+  --removed FILE       points removed as moving (edgecarve-carving-drive --removed-out):
+                       how many lie on movers (needs --map)
+  --mover-near M       surface within M of a mover's past box (default 0.5)
+  --mover-clearance M  and farther than M from the static surface (default 0.5)
+
 Exit status: 0 evaluated, 1 the mesh cannot be compared (empty, another frame
 convention, no overlap, almost nothing in view) or an input is unreadable, 2 usage error.
 )";
@@ -103,6 +117,11 @@ struct Arguments {
   std::optional<BodyBox> body_box;
   std::optional<FrameRange> corridor_frames;
   std::vector<std::size_t> blocked_view_frames;
+  fs::path movers;
+  bool no_movers = false;
+  fs::path map;
+  fs::path removed;
+  MoverOptions mover_options;
 };
 
 template <typename T>
@@ -130,6 +149,10 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
     }
     if (flag == "--no-free-space") {
       args->no_free_space = true;
+      continue;
+    }
+    if (flag == "--no-movers") {
+      args->no_movers = true;
       continue;
     }
     if (flag == "--body-box") {
@@ -209,6 +232,16 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
       std::size_t k = 0;
       ok = ParseValue(value, &k);
       args->blocked_view_frames.push_back(k);
+    } else if (flag == "--movers") {
+      args->movers = value;
+    } else if (flag == "--map") {
+      args->map = value;
+    } else if (flag == "--removed") {
+      args->removed = value;
+    } else if (flag == "--mover-near") {
+      ok = ParseValue(value, &args->mover_options.near_m);
+    } else if (flag == "--mover-clearance") {
+      ok = ParseValue(value, &args->mover_options.static_clearance_m);
     } else if (flag == "--pixel") {
       ok = ParseValue(value, &args->metres_per_pixel) && args->metres_per_pixel > 0.0;
     } else {
@@ -223,6 +256,7 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
   if (std::string reason = args->artifact_options.Check(); !reason.empty()) return reason;
   args->free_space_options.max_range_m = args->gt_options.max_range_m;
   if (std::string reason = args->free_space_options.Check(); !reason.empty()) return reason;
+  if (std::string reason = args->mover_options.Check(); !reason.empty()) return reason;
   if (!args->blocked_view_frames.empty() && args->out_dir.empty()) {
     return "--blocked-view-frame needs --out-dir";
   }
@@ -428,12 +462,31 @@ int Run(const Arguments& args) {
     }
     free_space = RunFreeSpace(args, drive, mesh, gt, gt_mesh ? &*gt_mesh : nullptr, &info.notes);
   }
+  std::optional<MoversReport> movers;
+  const fs::path movers_file =
+      !args.movers.empty() ? args.movers : fs::path(args.drive) / "movers.txt";
+  if (!args.no_movers && (!args.movers.empty() || fs::exists(movers_file))) {
+    std::vector<MapUpdate> map;
+    if (!args.map.empty()) {
+      std::ifstream in(args.map);
+      if (!in) throw InputError(args.map.string(), "cannot open: " + ErrnoText(errno));
+      map = ReadMapInput(in, args.map.string());
+    }
+    std::optional<std::vector<PointId>> removed;
+    if (!args.removed.empty()) removed = ReadRemovedPointIds(args.removed);
+    movers = MoverFigures(ReadMovers(movers_file), info.first_frame, info.last_frame, mesh, map,
+                          gt_mesh ? &*gt_mesh : nullptr, args.mover_options,
+                          removed ? &*removed : nullptr);
+    movers->file = movers_file.string();
+    if (!gt_mesh) info.notes.push_back("mover figures without --gt-mesh: no static clearance");
+  }
   info.seconds = NanosToSeconds(MonotonicNowNs() - start);
   const FreeSpaceReport* free_space_report = free_space ? &*free_space : nullptr;
+  const MoversReport* movers_report = movers ? &*movers : nullptr;
   if (args.json) {
-    std::cout << JsonLine(info, gt, result, free_space_report) << std::endl;
+    std::cout << JsonLine(info, gt, result, free_space_report, movers_report) << std::endl;
   } else {
-    std::cout << SummaryText(info, gt, result, free_space_report);
+    std::cout << SummaryText(info, gt, result, free_space_report, movers_report);
   }
   return 0;
 }

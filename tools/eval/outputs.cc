@@ -148,8 +148,31 @@ std::string RayTestText(const char* name, const RayTestReport& r) {
 
 }  // namespace
 
+nlohmann::json MoversJson(const MoversReport& m) {
+  return {{"file", m.file},
+          {"movers", m.movers},
+          {"boxes", m.boxes},
+          {"near_m", m.options.near_m},
+          {"static_clearance_m",
+           m.have_static ? nlohmann::json(m.options.static_clearance_m) : nlohmann::json()},
+          {"map_points", m.have_map ? nlohmann::json(m.map_points) : nlohmann::json()},
+          {"map_points_on_movers",
+           m.have_map ? nlohmann::json(m.map_points_on_movers) : nlohmann::json()},
+          {"mesh_points", m.have_map ? nlohmann::json(m.mesh_points) : nlohmann::json()},
+          {"mesh_points_on_movers",
+           m.have_map ? nlohmann::json(m.mesh_points_on_movers) : nlohmann::json()},
+          {"mesh_point_ids_on_movers", m.mesh_point_ids_on_movers},
+          {"removed", m.have_removed ? nlohmann::json{{"points", m.removed},
+                                                      {"on_movers", m.removed_on_movers},
+                                                      {"not_in_map", m.removed_unknown}}
+                                     : nlohmann::json()},
+          {"past_area_m2", m.past_area_m2},
+          {"end_area_m2", m.end_area_m2},
+          {"seconds", m.seconds}};
+}
+
 std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalResult& r,
-                        const FreeSpaceReport* free_space) {
+                        const FreeSpaceReport* free_space, const MoversReport* movers) {
   std::ostringstream out;
   out.precision(3);
   out << std::fixed;
@@ -196,13 +219,34 @@ std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalRe
     for (const std::string& picture : f.pictures) out << "  picture      " << picture << "\n";
     out << "  free space   " << f.seconds << " s\n";
   }
+  if (movers != nullptr) {
+    const MoversReport& m = *movers;
+    out << "  movers       " << m.movers << " movers, " << m.boxes << " boxes in frames "
+        << m.first_frame << ":" << m.last_frame << " (" << m.file << ")\n";
+    if (m.have_map) {
+      out << "  on movers    " << m.mesh_points_on_movers << " of " << m.mesh_points
+          << " mesh points (" << m.map_points_on_movers << " of " << m.map_points
+          << " map points)\n";
+    }
+    if (m.have_removed) {
+      out << "  removed      " << m.removed << " points removed as moving, " << m.removed_on_movers
+          << " of them on movers";
+      if (m.removed_unknown > 0) out << ", " << m.removed_unknown << " not in the map";
+      out << "\n";
+    }
+    out << "  mover past   " << m.past_area_m2 << " m^2 of mesh within " << m.options.near_m
+        << " m of a mover's past boxes";
+    if (m.have_static)
+      out << ", off the static surface by > " << m.options.static_clearance_m << " m";
+    out << " (" << m.end_area_m2 << " m^2 near the final boxes, not counted)\n";
+  }
   for (const std::string& note : info.notes) out << "  note         " << note << "\n";
   out << "  time         " << info.seconds << " s\n";
   return out.str();
 }
 
 std::string JsonLine(const RunInfo& info, const GroundTruth& gt, const EvalResult& r,
-                     const FreeSpaceReport* free_space) {
+                     const FreeSpaceReport* free_space, const MoversReport* movers) {
   const TopologyReport& t = r.topology;
   nlohmann::json json = {
       {"class", "EVAL"},
@@ -249,6 +293,7 @@ std::string JsonLine(const RunInfo& info, const GroundTruth& gt, const EvalResul
                                          {"areas_m2", r.artifacts->artifact_areas_m2}}
                         : nlohmann::json()},
       {"free_space", free_space != nullptr ? FreeSpaceJson(*free_space) : nlohmann::json()},
+      {"movers", movers != nullptr ? MoversJson(*movers) : nlohmann::json()},
       {"notes", info.notes},
       {"seconds", info.seconds},
   };

@@ -12,6 +12,7 @@
 #include "tools/eval/free_space.h"
 #include "tools/eval/ground_truth.h"
 #include "tools/eval/metrics.h"
+#include "tools/eval/movers.h"
 
 namespace edgecarve::eval {
 
@@ -32,10 +33,12 @@ struct RunInfo {
 // With `free_space` given, its figures too (JSON key "free_space", null
 // without).
 std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalResult& result,
-                        const FreeSpaceReport* free_space = nullptr);
+                        const FreeSpaceReport* free_space = nullptr,
+                        const MoversReport* movers = nullptr);
 // One line of JSON, no trailing newline.
 std::string JsonLine(const RunInfo& info, const GroundTruth& gt, const EvalResult& result,
-                     const FreeSpaceReport* free_space = nullptr);
+                     const FreeSpaceReport* free_space = nullptr,
+                     const MoversReport* movers = nullptr);
 
 // Error colour: 0 m dark blue through green and yellow to red at
 // `color_max_m` and above (OpenCV's turbo map), as red, green, blue.

@@ -1,6 +1,6 @@
 edgecarve_add_test(NAME tools/eval
   SRCS distance_test.cc metrics_test.cc ground_truth_test.cc artifacts_test.cc free_space_test.cc
-    test_meshes.cc
+    movers_test.cc test_meshes.cc
   LINK edgecarve_eval)
 edgecarve_add_test(NAME tools/eval_kitti
   SRCS eval_tool_kitti_test.cc test_meshes.cc
