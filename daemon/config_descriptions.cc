@@ -371,6 +371,30 @@ const std::vector<ConfigKeyText>& ConfigKeyTexts() {
       {"carving.body_refresh_m", "m",
        "Cameras within this distance of the newest one have their body box carved again in "
        "every update (cells an insertion replaced get the flag back)."},
+      {"carving.moving_removal_enabled", "",
+       "Remove points that later cameras saw through (moving objects triangulated at a wrong "
+       "depth, Romanoni & Matteucci ICIAP 2015) with their rays, repairing the manifold locally "
+       "(docs/MOVING_OBJECTS.md). Off by default: on the generated traffic drives it removed "
+       "few of the points on movers."},
+      {"carving.moving_min_rays", "",
+       "A point is removed when at least this many rays of cameras newer than all its views "
+       "pass it toward points beyond it."},
+      {"carving.moving_min_cameras", "", "Those rays come from at least this many cameras."},
+      {"carving.moving_min_beyond_m", "m",
+       "A ray passes a point when its own point lies at least this far beyond it (and "
+       "moving_beyond_ratio of the point's depth)."},
+      {"carving.moving_beyond_ratio", "",
+       "The same margin as a share of the point's depth along the ray."},
+      {"carving.moving_pass_angle_deg", "deg",
+       "A ray passes a point when it comes within this angle of it, seen from its camera."},
+      {"carving.moving_max_gap_deg", "deg",
+       "The passing rays must surround the point: the largest angle between their sides of it "
+       "at most this. A point on a static surface, pole or sign edge is passed on one side only."},
+      {"carving.moving_max_level_rays", "",
+       "At most this many later rays near the point's direction may end at its depth (a surface "
+       "seen there: the point may be on it)."},
+      {"carving.moving_max_checks", "", "Points examined per update (time budget)."},
+      {"carving.moving_max_removals", "", "Points removed per update (time budget)."},
       {"carving.cone_stop_m", "",
        "A traversed cell spreads votes only when all its vertices are at least this far from the "
        "ray's point; 0 = along the whole ray."},

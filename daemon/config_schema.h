@@ -357,6 +357,16 @@ void VisitOptions(V& v, CarverOptions& o) {
   v.Field("bridge_max_cells", o.bridge_max_cells);
   v.Field("body_box_m", o.body_box_m);
   v.Field("body_refresh_m", o.body_refresh_m);
+  v.Field("moving_removal_enabled", o.moving_removal_enabled);
+  v.Field("moving_min_rays", o.moving_min_rays);
+  v.Field("moving_min_cameras", o.moving_min_cameras);
+  v.Field("moving_min_beyond_m", o.moving_min_beyond_m);
+  v.Field("moving_beyond_ratio", o.moving_beyond_ratio);
+  v.Field("moving_pass_angle_deg", o.moving_pass_angle_deg);
+  v.Field("moving_max_gap_deg", o.moving_max_gap_deg);
+  v.Field("moving_max_level_rays", o.moving_max_level_rays);
+  v.Field("moving_max_checks", o.moving_max_checks);
+  v.Field("moving_max_removals", o.moving_max_removals);
   v.Field("steiner_step_m", o.steiner_step_m);
   v.Field("steiner_radius_m", o.steiner_radius_m);
   v.Field("max_ray_length_m", o.max_ray_length_m);

@@ -181,6 +181,7 @@ void CoreLoop::UpdateCounts() {
   counters_.cameras_outside_o.store(counts.cameras_outside_o, std::memory_order_relaxed);
   counters_.updates_with_cameras_outside_o.store(counts.updates_with_cameras_outside_o,
                                                  std::memory_order_relaxed);
+  counters_.points_removed_moving.store(counts.points_removed_moving, std::memory_order_relaxed);
   counters_.active_tracks.store(counts.active_tracks, std::memory_order_relaxed);
   counters_.points_total.store(counts.points_total, std::memory_order_relaxed);
 }

@@ -108,6 +108,7 @@ nlohmann::json DaemonImpl::Stats() const {
         {"live_triangles", c.live_triangles.load()},
         {"cameras_outside_o", c.cameras_outside_o.load()},
         {"updates_with_cameras_outside_o", c.updates_with_cameras_outside_o.load()},
+        {"points_removed_moving", c.points_removed_moving.load()},
         {"active_tracks", c.active_tracks.load()},
         {"retired_chunks", view->retired.size()},
         {"retired_pending_write", chunks_->PendingChunks()},

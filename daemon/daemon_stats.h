@@ -44,6 +44,7 @@ struct CoreCounters {
   std::atomic<std::uint64_t> live_triangles{0};
   std::atomic<std::uint64_t> cameras_outside_o{0};
   std::atomic<std::uint64_t> updates_with_cameras_outside_o{0};
+  std::atomic<std::uint64_t> points_removed_moving{0};  // total, CarverOptions::moving_*
   std::atomic<std::uint64_t> active_tracks{0};
   std::atomic<std::uint64_t> deferred_updates{0};
   std::atomic<std::uint64_t> poses_rejected{0};

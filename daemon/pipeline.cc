@@ -82,6 +82,7 @@ void EdgecarvePipeline::BackendLoop() {
       ++backend_failures_;
     } else {
       last_stats_ = stats;
+      points_removed_moving_ += stats.points_removed_moving;
       if (stats.cameras_outside_o > 0) {
         ++updates_with_cameras_outside_o_;
         EC_LOG(kWarning, "core") << stats.cameras_outside_o
@@ -169,6 +170,7 @@ MapCounts EdgecarvePipeline::Counts() const {
     counts.live_triangles = mesh_->triangles.size();
     counts.cameras_outside_o = last_stats_.cameras_outside_o;
     counts.updates_with_cameras_outside_o = updates_with_cameras_outside_o_;
+    counts.points_removed_moving = points_removed_moving_;
   }
   counts.active_tracks = static_cast<std::uint64_t>(frontend_.ActiveTracks());
   counts.points_total = static_cast<std::uint64_t>(frontend_.Totals().accepted);

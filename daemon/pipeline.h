@@ -79,6 +79,7 @@ class EdgecarvePipeline final : public MapBuilder {
   CarverStats last_stats_;
   std::uint64_t backend_failures_ = 0;
   std::uint64_t updates_with_cameras_outside_o_ = 0;
+  std::uint64_t points_removed_moving_ = 0;
   DurationNs backend_time_ns_ = 0;   // since the last TakeBackendTime()
   TimestampNs last_extract_ns_ = 0;  // back-end thread only
   std::thread backend_;              // last: started once everything above exists

@@ -45,6 +45,7 @@ void AddCounts(const CarverStats& s, CarverStats* t) {
   t->trace_ns += s.trace_ns;
   t->grow_ns += s.grow_ns;
   t->retire_ns += s.retire_ns;
+  t->moving_ns += s.moving_ns;
   t->total_ns += s.total_ns;
   t->points_received += s.points_received;
   t->points_inserted += s.points_inserted;
@@ -74,6 +75,10 @@ void AddCounts(const CarverStats& s, CarverStats* t) {
   t->cells_retired += s.cells_retired;
   t->vertices_removed += s.vertices_removed;
   t->triangles_emitted += s.triangles_emitted;
+  t->moving_checked += s.moving_checked;
+  t->points_removed_moving += s.points_removed_moving;
+  t->moving_deferred += s.moving_deferred;
+  t->moving_in_body += s.moving_in_body;
 }
 
 }  // namespace
@@ -147,6 +152,7 @@ void Carver::Impl::AddCamera(const MapCamera& camera, std::vector<Candidate>* ca
   camera_slots_[camera.id] = slot;
   update_cameras_.push_back(slot);
   newest_camera_ = c;
+  newest_camera_id_ = std::max(newest_camera_id_, camera.id);
   have_camera_ = true;
 
   const double step = options_.steiner_step_m;
@@ -555,6 +561,12 @@ CarverStats Carver::Impl::Update(const MapUpdate& update) {
     InsertBatch(&candidates);
   }
 
+  if (options_.moving_removal_enabled && dt_.dimension() == 3) {
+    t = NowNs();
+    RemoveMovingPoints();
+    stats_.moving_ns += NowNs() - t;
+  }
+
   t = NowNs();
   MarkBodyCells();
   if (dt_.dimension() == 3) Grow();
@@ -604,6 +616,9 @@ void Carver::ExtractFreeSpaceBoundary(TriangleMesh* mesh) const {
 void Carver::RetireAll() { impl_->RetireAll(); }
 std::uint64_t Carver::CountCriticalArtifacts() const { return impl_->CountCriticalArtifacts(); }
 std::string Carver::CheckInvariants() const { return impl_->CheckInvariants(); }
+const std::vector<RemovedPoint>& Carver::RemovedAsMoving() const {
+  return impl_->removed_as_moving();
+}
 const CarverOptions& Carver::options() const { return impl_->options(); }
 CarverStats Carver::totals() const { return impl_->totals(); }
 

@@ -18,6 +18,8 @@
 // and vertices.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -56,6 +58,7 @@ struct CarverStats {
   std::int64_t trace_ns = 0;   // untrace, insertion-affected retrace, new rays
   std::int64_t grow_ns = 0;    // growing O (incl. incremental boundary upkeep)
   std::int64_t retire_ns = 0;  // retirement, sink output, vertex removal
+  std::int64_t moving_ns = 0;  // moving points: detection, shrink, removal, retrace
   std::int64_t total_ns = 0;
 
   std::uint64_t points_received = 0;
@@ -91,6 +94,13 @@ struct CarverStats {
   std::uint64_t cells_retired = 0;
   std::uint64_t vertices_removed = 0;
   std::uint64_t triangles_emitted = 0;  // to the sink
+  // Moving points (CarverOptions::moving_*): vertices examined in detail,
+  // removed with their rays, and found moving but kept this update because O
+  // could not be shrunk off their cells (examined again when crossed again).
+  std::uint64_t moving_checked = 0;
+  std::uint64_t points_removed_moving = 0;
+  std::uint64_t moving_deferred = 0;
+  std::uint64_t moving_in_body = 0;  // of the removed: inside a later camera's body box
 
   // State after the update.
   std::uint64_t cells = 0;
@@ -103,6 +113,12 @@ struct CarverStats {
   // Live cameras whose centre's cell is not in O: each one is a camera
   // enclosed by surface, so this is 0 after every update when all holds.
   std::uint64_t cameras_outside_o = 0;
+};
+
+// A point the last Update removed as moving (CarverOptions::moving_*).
+struct RemovedPoint {
+  PointId id = 0;
+  Eigen::Vector3d point_in_world = Eigen::Vector3d::Zero();
 };
 
 class Carver {
@@ -137,6 +153,9 @@ class Carver {
   // traversal count recomputed from all live rays, boundary facet set,
   // locking rules. Empty when all hold, else a description.
   std::string CheckInvariants() const;
+
+  // The points the last Update removed as moving, in removal order.
+  const std::vector<RemovedPoint>& RemovedAsMoving() const;
 
   const CarverOptions& options() const;
   CarverStats totals() const;  // counts summed over all updates, state now

@@ -149,6 +149,7 @@ class Carver::Impl {
   std::string CheckInvariants() const;
 
   const CarverOptions& options() const { return options_; }
+  const std::vector<RemovedPoint>& removed_as_moving() const { return removed_as_moving_; }
   CarverStats totals() const;
 
  private:
@@ -310,6 +311,12 @@ class Carver::Impl {
   void BucketAdd(Vertex v);
   std::uint64_t BucketKeyOf(const Point& p) const;
 
+  // carver_moving.cc: points that later cameras saw through.
+  void RemoveMovingPoints();
+  void IndexCameraRays();
+  bool SeenThrough(Vertex v, std::vector<Cell>* star);
+  bool RemoveMovingVertex(Vertex v);
+
   // carver_extract.cc
   void BuildMesh(const std::vector<std::array<Vertex, 3>>& triangles, TriangleMesh* mesh) const;
   void FacetTriangle(Cell c, int i, std::array<Vertex, 3>* tri) const;
@@ -407,12 +414,27 @@ class Carver::Impl {
   mutable std::uint32_t star_pass_ = 0;
   mutable bool star_pass_active_ = false;
 
-  std::vector<Cell> dirty_;   // cells whose vote may have risen in this update
+  std::vector<Cell> dirty_;  // cells whose vote may have risen in this update
   // Body cells not in O when MarkBodyCells ran (valid until the topology changes).
   std::vector<Cell> body_outside_o_;
   std::vector<Cell> shrunk_;  // cells removed from O in this update
   CarverStats stats_;
   CarverStats totals_;
+  std::vector<RemovedPoint> removed_as_moving_;  // by the current (last) Update
+  CameraId newest_camera_id_ = 0;
+  // Per camera slot, its traced rays bucketed by direction in the camera
+  // frame (cells of moving_pass_angle_deg), rebuilt by each
+  // RemoveMovingPoints; and SeenThrough's buffer.
+  struct MovingIndexedRay {
+    Eigen::Vector3d direction;  // unit, camera frame
+    double length = 0.0;        // m
+    std::uint32_t point = 0;    // point slot
+  };
+  struct MovingRayIndex {
+    std::unordered_map<std::uint64_t, std::vector<MovingIndexedRay>> buckets;
+  };
+  std::vector<MovingRayIndex> moving_index_;
+  std::vector<double> moving_angles_;
 };
 
 }  // namespace edgecarve

@@ -55,6 +55,23 @@ std::string CarverOptions::Check() const {
       return "retire_removal_spread must be in [1, 1000]";
     }
   }
+  if (moving_min_rays == 0 || moving_min_cameras == 0 || moving_min_cameras > moving_min_rays) {
+    return "need 1 <= moving_min_cameras <= moving_min_rays";
+  }
+  if (!finite_nonneg(moving_min_beyond_m) || moving_min_beyond_m > max_ray_length_m) {
+    return "moving_min_beyond_m must be in [0, max_ray_length_m]";
+  }
+  if (!finite_nonneg(moving_beyond_ratio) || moving_beyond_ratio > 1.0) {
+    return "moving_beyond_ratio must be in [0, 1]";
+  }
+  if (!std::isfinite(moving_pass_angle_deg) || moving_pass_angle_deg <= 0.0 ||
+      moving_pass_angle_deg >= 45.0) {
+    return "moving_pass_angle_deg must be in (0, 45)";
+  }
+  if (!std::isfinite(moving_max_gap_deg) || moving_max_gap_deg <= 0.0 ||
+      moving_max_gap_deg >= 180.0) {
+    return "moving_max_gap_deg must be in (0, 180)";
+  }
   if (max_points == 0 || max_cells == 0) return "max_points and max_cells must be > 0";
   if (!std::isfinite(artifact_angle_deg) || artifact_angle_deg <= 0.0 ||
       artifact_angle_deg >= 180.0) {

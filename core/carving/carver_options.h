@@ -92,6 +92,37 @@ struct CarverOptions {
   // centre within max_ray_length_m (degrees).
   double artifact_angle_deg = 5.0;
 
+  // Moving points (Romanoni & Matteucci, ICIAP 2015; docs/MOVING_OBJECTS.md).
+  // A point on a vehicle driving along the line of sight triangulates as a
+  // consistent static point at a wrong depth. A point is removed with its
+  // rays (O repaired locally) when it lies in the vehicle body box of a
+  // later camera, or when later cameras saw past it: around its direction
+  // (moving_pass_angle_deg) they have at least moving_min_rays rays, from
+  // moving_min_cameras cameras, to points beyond it, surrounding it
+  // (moving_max_gap_deg), and at most moving_max_level_rays ending at its
+  // depth. A static surface, thin or not, is passed on its free side only
+  // and shows its own points at its depth; a point it hides is not passed.
+  // Off: measured, it removed few of the points on movers (the doc).
+  bool moving_removal_enabled = false;
+  std::size_t moving_min_rays = 3;     // later rays passing the point (>= 1)
+  std::size_t moving_min_cameras = 2;  // distinct later cameras among them (>= 1)
+  // A ray passes the point only when its own point lies beyond the vertex
+  // by at least max(moving_min_beyond_m, moving_beyond_ratio x the vertex's
+  // depth along the ray): closer targets may be the same surface (m, ratio).
+  double moving_min_beyond_m = 0.5;
+  double moving_beyond_ratio = 0.1;
+  // A ray passes the point when it comes within this angle of it, seen from
+  // the ray's camera (deg; about 6 px at KITTI's 721 px focal length).
+  double moving_pass_angle_deg = 2.0;
+  // The passing rays must surround the point: the largest angle between
+  // their sides of it, around the viewing direction, at most this (deg).
+  double moving_max_gap_deg = 150.0;
+  // Later rays ending at the point's depth (within the margin above) within
+  // the pass angle: a surface seen there, the point may be on it (rays).
+  std::size_t moving_max_level_rays = 0;
+  std::size_t moving_max_checks = 20000;  // points examined per update (budget)
+  std::size_t moving_max_removals = 500;  // points removed per update (budget)
+
   bool HasBody() const { return !body_box_m.empty(); }
 
   // Empty when valid, else the reason.

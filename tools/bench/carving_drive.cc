@@ -6,7 +6,10 @@
 //       [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]
 //       [--max-shrink-rings N] [--per-update 0|1]
 //       [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]
-//       [--bridge CELLS] [--body 0|1] [--mesh-out PREFIX [--mesh-every K] [--like MESH.ply]]
+//       [--bridge CELLS] [--body 0|1] [--moving 0|1] [--removed-out FILE]
+//       [--moving-pass-deg D] [--moving-gap-deg D] [--moving-level N] [--moving-rays N]
+//       [--mesh-out PREFIX [--mesh-every K] [--like
+//       MESH.ply]]
 // --input replays a map-input export (core/carving/map_export.h), e.g. the
 // KITTI sample's from edgecarve-frontend-bench --export-map, instead of the
 // synthetic drive; --keyframes then caps the number of updates.
@@ -95,7 +98,13 @@ int main(int argc, char** argv) {
   int max_rays = -1;          // -1: the library default
   int bridge = -1;            // -1: the library default
   int body = 1;
-  std::string input_path;  // replay exported back-end input instead of the synthetic drive
+  int moving = -1;                // -1: the library default
+  double moving_pass_deg = -1.0;  // moving-point options, < 0: the library default
+  double moving_gap_deg = -1.0;
+  int moving_level = -1;
+  int moving_rays = -1;
+  std::string removed_path;  // points removed as moving, "update id x y z" lines
+  std::string input_path;    // replay exported back-end input instead of the synthetic drive
   int artifacts_every = 0;
   int report_every = 100;
   int per_update = 0;  // 1: one timing line per update
@@ -111,7 +120,8 @@ int main(int argc, char** argv) {
       "  [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]\n"
       "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n"
       "  [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]\n"
-      "  [--max-shrink-rings N] [--per-update 0|1] [--bridge CELLS] [--body 0|1]\n"
+      "  [--max-shrink-rings N] [--per-update 0|1] [--bridge CELLS] [--body 0|1] [--moving 0|1] "
+      "[--removed-out FILE]\n"
       "  [--mesh-out PREFIX [--mesh-every K] [--like MESH.ply]]\n";
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
@@ -154,6 +164,18 @@ int main(int argc, char** argv) {
       bridge = std::atoi(value);
     else if (key == "--body")
       body = std::atoi(value);
+    else if (key == "--moving")
+      moving = std::atoi(value);
+    else if (key == "--moving-pass-deg")
+      moving_pass_deg = std::atof(value);
+    else if (key == "--moving-gap-deg")
+      moving_gap_deg = std::atof(value);
+    else if (key == "--moving-level")
+      moving_level = std::atoi(value);
+    else if (key == "--moving-rays")
+      moving_rays = std::atoi(value);
+    else if (key == "--removed-out")
+      removed_path = value;
     else if (key == "--like")
       like_path = value;
     else if (key == "--mesh-every")
@@ -184,6 +206,11 @@ int main(int argc, char** argv) {
   if (max_rays >= 0) options.max_rays_per_point = static_cast<std::size_t>(max_rays);
   if (bridge >= 0) options.bridge_max_cells = static_cast<std::size_t>(bridge);
   if (body == 0) options.body_box_m.clear();
+  if (moving >= 0) options.moving_removal_enabled = moving != 0;
+  if (moving_pass_deg >= 0) options.moving_pass_angle_deg = moving_pass_deg;
+  if (moving_gap_deg >= 0) options.moving_max_gap_deg = moving_gap_deg;
+  if (moving_level >= 0) options.moving_max_level_rays = static_cast<std::size_t>(moving_level);
+  if (moving_rays >= 0) options.moving_min_rays = static_cast<std::size_t>(moving_rays);
   edgecarve::SyntheticDriveOptions drive_options;
   drive_options.points_per_keyframe = points;
   drive_options.keyframe_rate_hz = rate_hz;
@@ -214,7 +241,14 @@ int main(int argc, char** argv) {
     export_file.open(export_path);
     edgecarve::WriteMapInputHeader(export_file);
   }
-  std::vector<double> cpu, total, insert, shrink, trace, grow, retire_ms, extract;
+  std::ofstream removed_file;
+  if (!removed_path.empty()) {
+    removed_file.open(removed_path);
+    removed_file.precision(17);
+    removed_file << "# points removed as moving: update point_id x y z\n";
+  }
+  std::vector<double> cpu, total, insert, shrink, trace, grow, retire_ms, extract, moving_ms;
+  std::uint64_t max_outside = 0;
   std::uint64_t traversed = 0;
   double trace_s = 0.0;
   std::uint64_t artifacts_sum = 0;
@@ -227,6 +261,12 @@ int main(int argc, char** argv) {
     const double cpu0 = ThreadCpuMs();
     const edgecarve::CarverStats s = carver.Update(update);
     cpu.push_back(ThreadCpuMs() - cpu0);
+    if (removed_file.is_open()) {
+      for (const edgecarve::RemovedPoint& p : carver.RemovedAsMoving()) {
+        removed_file << k << ' ' << p.id << ' ' << p.point_in_world.x() << ' '
+                     << p.point_in_world.y() << ' ' << p.point_in_world.z() << '\n';
+      }
+    }
     const auto t0 = std::chrono::steady_clock::now();
     edgecarve::TriangleMesh mesh;
     carver.ExtractLiveMesh(&mesh);
@@ -238,6 +278,8 @@ int main(int argc, char** argv) {
     trace.push_back(s.trace_ns * 1e-6);
     grow.push_back(s.grow_ns * 1e-6);
     retire_ms.push_back(s.retire_ns * 1e-6);
+    moving_ms.push_back(s.moving_ns * 1e-6);
+    max_outside = std::max(max_outside, s.cameras_outside_o);
     extract.push_back(extract_ms);
     traversed += s.cells_traversed;
     trace_s += s.trace_ns * 1e-9;
@@ -302,6 +344,7 @@ int main(int argc, char** argv) {
   row("trace", trace);
   row("grow", grow);
   row("retire", retire_ms);
+  row("moving", moving_ms);
   row("extract", extract);
   std::printf("walk throughput %.2f Mcells/s (%llu cells in trace stage %.2f s)\n",
               traversed / std::max(trace_s, 1e-9) / 1e6, static_cast<unsigned long long>(traversed),
@@ -330,6 +373,14 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(t.bridge_cells));
   std::printf("several-at-once memo: %llu of the tried steps skipped (same outcome)\n",
               static_cast<unsigned long long>(t.group_skipped));
+  std::printf(
+      "moving points: %s, %llu examined, %llu removed, %llu kept (O not shrinkable); "
+      "cameras outside O: at most %llu in an update\n",
+      options.moving_removal_enabled ? "on" : "off",
+      static_cast<unsigned long long>(t.moving_checked),
+      static_cast<unsigned long long>(t.points_removed_moving),
+      static_cast<unsigned long long>(t.moving_deferred),
+      static_cast<unsigned long long>(max_outside));
   std::printf("rays traced %llu retraced %llu untraced %llu; emitted %llu triangles\n",
               static_cast<unsigned long long>(t.rays_traced),
               static_cast<unsigned long long>(t.rays_retraced),

@@ -71,9 +71,11 @@ class RandomWorld {
   double x_ = 0.0;
 };
 
-void RunRandomDrive(bool exclude_steiner, int updates, std::uint32_t seed) {
+void RunRandomDrive(bool exclude_steiner, int updates, std::uint32_t seed, bool moving = false) {
   InMemorySurfaceSink sink;
-  Carver carver(TinyOptions(exclude_steiner), &sink);
+  CarverOptions options = TinyOptions(exclude_steiner);
+  options.moving_removal_enabled = moving;
+  Carver carver(options, &sink);
   RandomWorld world(seed);
   for (int k = 0; k < updates; ++k) {
     const CarverStats s = carver.Update(world.Next());
@@ -100,6 +102,9 @@ void RunRandomDrive(bool exclude_steiner, int updates, std::uint32_t seed) {
   EXPECT_GT(t.vertices_removed, 100U);
   EXPECT_GT(t.points_deferred + t.cells_removed_from_o, 0U);
   EXPECT_GT(sink.chunks().size(), 10U);
+  if (moving) {
+    EXPECT_GT(t.points_removed_moving, 10U);
+  }
   // Bounded: the live triangulation does not grow with the distance driven.
   EXPECT_LT(t.vertices, 3000U);
   carver.RetireAll();
@@ -121,6 +126,12 @@ TEST(CarverRandom, ThousandsOfUpdatesKeepAllInvariantsWithSteinerSurface) {
 
 TEST(CarverRandom, ThousandsOfUpdatesKeepAllInvariantsDefaultOutput) {
   RunRandomDrive(true, 1500, 12);
+}
+
+// Moving-point removal on (points floating in carved space are removed
+// while the vehicle's body box passes them, and when seen past).
+TEST(CarverRandom, ThousandsOfUpdatesWithMovingPointRemoval) {
+  RunRandomDrive(false, 1500, 13, true);
 }
 
 }  // namespace
