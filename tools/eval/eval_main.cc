@@ -87,6 +87,8 @@ Movers (docs/EVALUATION.md, "Movers"; generated drives with --traffic):
                        edgecarve-frontend-bench --export-map): points on movers
   --removed FILE       points removed as moving (edgecarve-carving-drive --removed-out):
                        how many lie on movers (needs --map)
+  --removed-view-frame K  draw the --removed points over frame K's image
+                       (needs --out-dir; may be repeated; also without movers.txt)
   --mover-near M       surface within M of a mover's past box (default 0.5)
   --mover-clearance M  and farther than M from the static surface (default 0.5)
 
@@ -121,6 +123,7 @@ struct Arguments {
   bool no_movers = false;
   fs::path map;
   fs::path removed;
+  std::vector<std::size_t> removed_view_frames;
   MoverOptions mover_options;
 };
 
@@ -238,6 +241,10 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
       args->map = value;
     } else if (flag == "--removed") {
       args->removed = value;
+    } else if (flag == "--removed-view-frame") {
+      std::size_t k = 0;
+      ok = ParseValue(value, &k);
+      args->removed_view_frames.push_back(k);
     } else if (flag == "--mover-near") {
       ok = ParseValue(value, &args->mover_options.near_m);
     } else if (flag == "--mover-clearance") {
@@ -257,6 +264,9 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
   args->free_space_options.max_range_m = args->gt_options.max_range_m;
   if (std::string reason = args->free_space_options.Check(); !reason.empty()) return reason;
   if (std::string reason = args->mover_options.Check(); !reason.empty()) return reason;
+  if (!args->removed_view_frames.empty() && (args->out_dir.empty() || args->removed.empty())) {
+    return "--removed-view-frame needs --out-dir and --removed";
+  }
   if (!args->blocked_view_frames.empty() && args->out_dir.empty()) {
     return "--blocked-view-frame needs --out-dir";
   }
@@ -479,6 +489,31 @@ int Run(const Arguments& args) {
                           removed ? &*removed : nullptr);
     movers->file = movers_file.string();
     if (!gt_mesh) info.notes.push_back("mover figures without --gt-mesh: no static clearance");
+  }
+  if (!args.removed_view_frames.empty()) {
+    std::vector<Eigen::Vector3d> positions;
+    ReadRemovedPointIds(args.removed, &positions);
+    for (const std::size_t k : args.removed_view_frames) {
+      if (k >= drive.NumFrames()) {
+        std::cerr << "edgecarve-eval: --removed-view-frame " << k << " is beyond the drive\n";
+        return kExitUsage;
+      }
+      GrayImage image;
+      try {
+        image = drive.LoadImage(k);
+      } catch (const InputError& error) {
+        info.notes.push_back(std::string("removed-points view without camera image: ") +
+                             error.what());
+      }
+      char name[64];
+      std::snprintf(name, sizeof(name), "removed_points_frame_%04zu.png", k);
+      WritePointsView(positions, drive.Intrinsics(), drive.WorldFromCamera(k).inverse(),
+                      image.empty() ? nullptr : &image,
+                      "frame " + std::to_string(k) + ", " + std::to_string(positions.size()) +
+                          " points removed as moving",
+                      args.out_dir / name);
+      info.notes.push_back("picture " + (args.out_dir / name).string());
+    }
   }
   info.seconds = NanosToSeconds(MonotonicNowNs() - start);
   const FreeSpaceReport* free_space_report = free_space ? &*free_space : nullptr;

@@ -215,7 +215,8 @@ MoversReport MoverFigures(const std::vector<MoverBox>& all_boxes, std::size_t fi
   return r;
 }
 
-std::vector<PointId> ReadRemovedPointIds(const std::filesystem::path& path) {
+std::vector<PointId> ReadRemovedPointIds(const std::filesystem::path& path,
+                                         std::vector<Eigen::Vector3d>* positions) {
   std::ifstream in(path);
   if (!in) throw InputError(path.string(), "cannot open: " + ErrnoText(errno));
   std::vector<PointId> ids;
@@ -227,10 +228,12 @@ std::vector<PointId> ReadRemovedPointIds(const std::filesystem::path& path) {
     std::istringstream fields(line);
     long long update = 0;
     PointId id = 0;
-    if (!(fields >> update >> id)) {
+    Eigen::Vector3d p;
+    if (!(fields >> update >> id >> p.x() >> p.y() >> p.z()) || !p.allFinite()) {
       throw InputError(path.string() + ":" + std::to_string(number), "malformed removed point");
     }
     ids.push_back(id);
+    if (positions != nullptr) positions->push_back(p);
   }
   return ids;
 }

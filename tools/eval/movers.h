@@ -10,7 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "core/common/camera.h"
+#include "core/common/image.h"
 #include "core/common/map_input.h"
+#include "core/common/pose.h"
 #include "core/mesh/triangle_mesh.h"
 
 namespace edgecarve::eval {
@@ -79,6 +82,16 @@ MoversReport MoverFigures(const std::vector<MoverBox>& boxes, std::size_t first_
 
 // Point ids of a removed-points file ("update point_id x y z" lines, '#'
 // comments; edgecarve-carving-drive --removed-out). Throws InputError.
-std::vector<PointId> ReadRemovedPointIds(const std::filesystem::path& path);
+// With `positions`, also their positions.
+std::vector<PointId> ReadRemovedPointIds(const std::filesystem::path& path,
+                                         std::vector<Eigen::Vector3d>* positions = nullptr);
+
+// The camera image of one frame with the given world points drawn in red
+// (those in front of the camera and inside the image), and a label. Throws
+// InputError when the PNG cannot be written.
+void WritePointsView(const std::vector<Eigen::Vector3d>& points_in_world,
+                     const PinholeIntrinsics& intrinsics, const Rigid3d& camera_from_world,
+                     const GrayImage* image, const std::string& label,
+                     const std::filesystem::path& png_path);
 
 }  // namespace edgecarve::eval
