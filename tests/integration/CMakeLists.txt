@@ -27,3 +27,10 @@ edgecarve_add_test(NAME integration/kitti_accuracy SRCS kitti_accuracy_test.cc
 target_compile_definitions(test_integration_kitti_accuracy PRIVATE
   EDGECARVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_integration_kitti_accuracy edgecarved edgecarve-eval)
+
+# A generated drive with traffic through front-end, back-end (moving-point
+# removal off and on) and the mover figures, in process (docs/MOVING_OBJECTS.md).
+edgecarve_add_test(NAME integration/traffic SRCS traffic_test.cc
+  LINK edgecarve_test_support edgecarve_frontend edgecarve_carving edgecarve_sim edgecarve_eval
+       edgecarve_replay edgecarve_mesh
+  LABELS integration TIMEOUT 300)
