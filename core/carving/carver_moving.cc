@@ -55,10 +55,6 @@ bool NewestView(const std::vector<std::uint32_t>& rays, const std::vector<RayRec
   return any;
 }
 
-}  // namespace
-
-namespace {
-
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
 std::uint64_t DirectionKey(double a, double b, double cell) {
@@ -228,8 +224,8 @@ bool Carver::Impl::RemoveMovingVertex(Vertex v) {
 void Carver::Impl::RemoveMovingPoints() {
   removed_as_moving_.clear();
   // Candidates: the inserted points within max_ray_length_m of the newest
-  // camera (the only camera whose rays are new, so the only place the
-  // verdict can change), in slot order (deterministic).
+  // camera (where this update's rays are, so where a verdict can change),
+  // in slot order (deterministic).
   IndexCameraRays();
   std::vector<Vertex> moving;
   std::vector<Cell> star;
