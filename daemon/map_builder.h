@@ -19,8 +19,8 @@ struct FrameWork {
   bool keyframe = false;
   std::uint64_t new_points = 0;  // points handed to the back-end by this frame
   DurationNs frontend_ns = 0;
-  DurationNs backend_ns = 0;           // back-end work finished since the previous frame
-  DurationNs backend_wait_ns = 0;      // time the core waited for room in the back-end queue
+  DurationNs backend_ns = 0;       // back-end work finished since the previous frame
+  DurationNs backend_wait_ns = 0;  // time the core waited for room in the back-end queue
   std::uint64_t deferred_updates = 0;  // keyframe updates waiting for the back-end
 };
 

@@ -414,7 +414,7 @@ class Carver::Impl {
   mutable std::uint32_t star_pass_ = 0;
   mutable bool star_pass_active_ = false;
 
-  std::vector<Cell> dirty_;  // cells whose vote may have risen in this update
+  std::vector<Cell> dirty_;   // cells whose vote may have risen in this update
   // Body cells not in O when MarkBodyCells ran (valid until the topology changes).
   std::vector<Cell> body_outside_o_;
   std::vector<Cell> shrunk_;  // cells removed from O in this update

@@ -8,8 +8,7 @@
 //       [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]
 //       [--bridge CELLS] [--body 0|1] [--moving 0|1] [--removed-out FILE]
 //       [--moving-pass-deg D] [--moving-gap-deg D] [--moving-level N] [--moving-rays N]
-//       [--mesh-out PREFIX [--mesh-every K] [--like
-//       MESH.ply]]
+//       [--mesh-out PREFIX [--mesh-every K] [--like MESH.ply]]
 // --input replays a map-input export (core/carving/map_export.h), e.g. the
 // KITTI sample's from edgecarve-frontend-bench --export-map, instead of the
 // synthetic drive; --keyframes then caps the number of updates.
