@@ -121,6 +121,7 @@ int main(int argc, char** argv) {
       "  [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]\n"
       "  [--max-shrink-rings N] [--per-update 0|1] [--bridge CELLS] [--body 0|1] [--moving 0|1] "
       "[--removed-out FILE]\n"
+      "  [--moving-pass-deg D] [--moving-gap-deg D] [--moving-level N] [--moving-rays N]\n"
       "  [--mesh-out PREFIX [--mesh-every K] [--like MESH.ply]]\n";
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
