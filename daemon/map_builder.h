@@ -36,6 +36,7 @@ struct MapCounts {
   // carving invariant holds).
   std::uint64_t cameras_outside_o = 0;
   std::uint64_t updates_with_cameras_outside_o = 0;
+  std::uint64_t points_removed_moving = 0;  // by the back-end, total (moving points)
 };
 
 class MapBuilder {
