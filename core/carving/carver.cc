@@ -116,7 +116,7 @@ void Carver::Impl::FillState(CarverStats* s) const {
   s->vertices_awaiting_removal = removal_queue_.size();
 }
 
-CarverStats Carver::Impl::totals() const {
+CarverStats Carver::Impl::Totals() const {
   CarverStats t = totals_;
   FillState(&t);
   return t;
@@ -130,14 +130,7 @@ void Carver::Impl::AddCamera(const MapCamera& camera, std::vector<Candidate>* ca
   if (camera_slots_.count(camera.id) != 0) {
     throw InputError("carver camera " + std::to_string(camera.id), "camera id sent twice");
   }
-  std::uint32_t slot;
-  if (!free_cameras_.empty()) {
-    slot = free_cameras_.back();
-    free_cameras_.pop_back();
-  } else {
-    slot = static_cast<std::uint32_t>(cameras_.size());
-    cameras_.emplace_back();
-  }
+  const std::uint32_t slot = TakeSlot(&cameras_, &free_cameras_);
   CameraRecord& rec = cameras_[slot];
   rec = CameraRecord();
   rec.id = camera.id;
@@ -216,14 +209,7 @@ void Carver::Impl::AddPoint(const MapPoint& point, std::vector<Candidate>* candi
     ++stats_.rejected_cap;
     return;
   }
-  std::uint32_t slot;
-  if (!free_points_.empty()) {
-    slot = free_points_.back();
-    free_points_.pop_back();
-  } else {
-    slot = static_cast<std::uint32_t>(points_.size());
-    points_.emplace_back();
-  }
+  const std::uint32_t slot = TakeSlot(&points_, &free_points_);
   PointRecord& rec = points_[slot];
   rec = PointRecord();
   rec.id = point.id;
@@ -604,7 +590,7 @@ void Carver::ExtractFreeSpaceBoundary(TriangleMesh* mesh) const {
 void Carver::RetireAll() { impl_->RetireAll(); }
 std::uint64_t Carver::CountCriticalArtifacts() const { return impl_->CountCriticalArtifacts(); }
 std::string Carver::CheckInvariants() const { return impl_->CheckInvariants(); }
-const CarverOptions& Carver::options() const { return impl_->options(); }
-CarverStats Carver::totals() const { return impl_->totals(); }
+const CarverOptions& Carver::Options() const { return impl_->Options(); }
+CarverStats Carver::Totals() const { return impl_->Totals(); }
 
 }  // namespace edgecarve

@@ -138,8 +138,8 @@ class Carver {
   // locking rules. Empty when all hold, else a description.
   std::string CheckInvariants() const;
 
-  const CarverOptions& options() const;
-  CarverStats totals() const;  // counts summed over all updates, state now
+  const CarverOptions& Options() const;
+  CarverStats Totals() const;  // counts summed over all updates, state now
 
  private:
   class Impl;

@@ -35,6 +35,22 @@ namespace edgecarve {
 // using-declarations below serve the carving .cc files only.
 namespace carving_internal {
 
+// Slot for a new record in a record vector with a free list (cameras,
+// points, rays): a freed slot is reused before the vector grows, so slots stay
+// dense and a record's slot is stable for its lifetime. The record is left as
+// it was: cameras and points are reset by the caller, rays keep their
+// generation and incarnation counters across reuse.
+template <class Record>
+std::uint32_t TakeSlot(std::vector<Record>* records, std::vector<std::uint32_t>* free_slots) {
+  if (!free_slots->empty()) {
+    const std::uint32_t slot = free_slots->back();
+    free_slots->pop_back();
+    return slot;
+  }
+  records->emplace_back();
+  return static_cast<std::uint32_t>(records->size() - 1);
+}
+
 // A cell's ray-list entry: ray slot (32 bits), the walk's entry and exit
 // facet in that cell (3 bits each, +1, 0 = none), ray generation (26 bits).
 inline constexpr int kEntryCodeShift = 26;
@@ -134,6 +150,7 @@ using carving_internal::PointState;
 using carving_internal::RayRecord;
 using carving_internal::RayState;
 using carving_internal::RayTouch;
+using carving_internal::TakeSlot;
 using carving_internal::Vertex;
 
 class Carver::Impl {
@@ -148,8 +165,8 @@ class Carver::Impl {
   std::uint64_t CountCriticalArtifacts() const;
   std::string CheckInvariants() const;
 
-  const CarverOptions& options() const { return options_; }
-  CarverStats totals() const;
+  const CarverOptions& Options() const { return options_; }
+  CarverStats Totals() const;
 
  private:
   // carver.cc: input, Steiner grid, insertion pipeline.
@@ -407,7 +424,7 @@ class Carver::Impl {
   mutable std::uint32_t star_pass_ = 0;
   mutable bool star_pass_active_ = false;
 
-  std::vector<Cell> dirty_;   // cells whose vote may have risen in this update
+  std::vector<Cell> dirty_;  // cells whose vote may have risen in this update
   // Body cells not in O when MarkBodyCells ran (valid until the topology changes).
   std::vector<Cell> body_outside_o_;
   std::vector<Cell> shrunk_;  // cells removed from O in this update

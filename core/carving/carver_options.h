@@ -23,7 +23,7 @@ struct CarverOptions {
   // when all its vertices are at least this far from it, which keeps the
   // spreading off the cells around the observed point (m; 0 = spread along
   // the whole ray). Matters only without require_traversal; on the KITTI
-  // sample no stop distance kept the surface (docs/CARVING.md, session 6).
+  // sample no stop distance kept the surface (docs/CARVING.md, "Cone stop").
   double cone_stop_m = 0.0;
   // A free cell the single-cell test refuses may join O together with at
   // most this many extra cells of its vertices' stars, chosen so that every

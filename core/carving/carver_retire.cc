@@ -118,7 +118,7 @@ void Carver::Impl::DeleteFarCameras(bool everything) {
 // shrinking hole again at every step. CGAL's remove_cluster fills the
 // block's hole once, from a Delaunay triangulation of the whole hole
 // boundary, which pays for blocks of about 16 vertices and more
-// (docs/CARVING.md, "Session 8: retired vertices removed by blocks"). A block
+// (docs/CARVING.md, "Removal by blocks"). A block
 // is a set of `removable` vertices joined through `destroyed` cells (the
 // stars of all of them; `removed_mark` in their visit stamps); blocks go in
 // the order of their first vertex in `removable`.

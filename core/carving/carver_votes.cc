@@ -13,14 +13,7 @@ using carving_internal::RayWalker;
 using carving_internal::WalkStep;
 
 std::uint32_t Carver::Impl::NewRay(std::uint32_t camera_slot, std::uint32_t point_slot) {
-  std::uint32_t slot;
-  if (!free_rays_.empty()) {
-    slot = free_rays_.back();
-    free_rays_.pop_back();
-  } else {
-    slot = static_cast<std::uint32_t>(rays_.size());
-    rays_.emplace_back();
-  }
+  const std::uint32_t slot = TakeSlot(&rays_, &free_rays_);
   RayRecord& ray = rays_[slot];
   ray.camera = camera_slot;
   ray.point = point_slot;

@@ -282,7 +282,7 @@ int main(int argc, char** argv) {
     std::ofstream g(mesh_out + "-free.ply", std::ios::binary);
     edgecarve::WritePly(free_mesh, meta, g);
   }
-  const edgecarve::CarverStats t = carver.totals();
+  const edgecarve::CarverStats t = carver.Totals();
   if (input_path.empty()) {
     std::printf("keyframes %d points/kf %d views %d-%d rate %.1f Hz", keyframes, points, min_views,
                 max_views, rate_hz);

@@ -95,7 +95,7 @@ void RunRandomDrive(bool exclude_steiner, int updates, std::uint32_t seed) {
       ASSERT_EQ(all.boundary_edges, 0U) << "update " << k << ": " << all.Summary();
     }
   }
-  const CarverStats t = carver.totals();
+  const CarverStats t = carver.Totals();
   EXPECT_GT(t.cells_retired, 1000U);
   EXPECT_GT(t.vertices_removed, 100U);
   EXPECT_GT(t.points_deferred + t.cells_removed_from_o, 0U);

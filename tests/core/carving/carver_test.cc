@@ -72,7 +72,7 @@ TEST(Carver, SyntheticStreetGivesOrientedManifoldAndExactVotes) {
       ASSERT_EQ(carver.CheckInvariants(), "") << "update " << k;
     }
   }
-  const CarverStats t = carver.totals();
+  const CarverStats t = carver.Totals();
   EXPECT_EQ(t.points_received, received);
   EXPECT_GT(t.points_inserted, received / 2);
   EXPECT_GT(t.o_cells, 100U);
@@ -132,7 +132,7 @@ TEST(Carver, ConeStopFreesFewerCellsAndKeepsVotesExact) {
     TriangleMesh mesh;
     carver.ExtractLiveMesh(&mesh);
     EXPECT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold()) << "variant " << variant;
-    o_cells[variant] = carver.totals().o_cells;
+    o_cells[variant] = carver.Totals().o_cells;
   }
   EXPECT_GT(o_cells[1], 100U);
   EXPECT_LT(o_cells[1], o_cells[0]);
@@ -165,7 +165,7 @@ TEST(Carver, RetiredVertexRemovalIsSpreadOverUpdates) {
       }
       largest[variant] = std::max(largest[variant], s.vertices_removed);
     }
-    const CarverStats t = carver.totals();
+    const CarverStats t = carver.Totals();
     removed[variant] = t.vertices_removed;
     ASSERT_EQ(carver.CheckInvariants(), "") << "variant " << variant;
     TriangleMesh live;
@@ -203,7 +203,7 @@ TEST(Carver, PointsInCarvedSpaceAreShrunkOrDeferredNeverLost) {
       ASSERT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold()) << k;
     }
     EXPECT_EQ(carver.CheckInvariants(), "");
-    const CarverStats t = carver.totals();
+    const CarverStats t = carver.Totals();
     EXPECT_GT(t.cells_removed_from_o, 0U);  // shrinking happened
     EXPECT_EQ(t.points_received, t.points_inserted + t.rejected_cap + t.rejected_locked +
                                      t.rejected_no_rays + t.rejected_duplicate +
@@ -241,7 +241,7 @@ TEST(Carver, CellCapIsNeverExceeded) {
       ASSERT_TRUE(AnalyzeTopology(mesh).IsOrientedManifold()) << k;
     }
     ASSERT_EQ(carver.CheckInvariants(), "") << cap;
-    const CarverStats t = carver.totals();
+    const CarverStats t = carver.Totals();
     EXPECT_GT(t.rejected_cap, 0U) << cap;
     if (cap >= 1500) {
       EXPECT_GT(t.points_inserted, 0U) << cap;
