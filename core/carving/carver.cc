@@ -334,15 +334,49 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
   std::int64_t t = NowNs();
   // Phase A: conflict zones in the unchanged triangulation.
   Cell hint;
+  const bool any_shrink = LocateConflictZones(candidates, &hint);
+  stats_.insert_ns += NowNs() - t;
+
+  // Phase B: shrink O over E = D plus vertex rings, defer what stays in O.
+  t = NowNs();
+  if (any_shrink) ShrinkConflictRegions(*candidates);
+  const std::vector<Cell> destroyed = DeferCandidatesInO(candidates);
+  stats_.shrink_ns += NowNs() - t;
+
+  // Phase C: untrace every ray contributing to a cell about to be destroyed.
+  t = NowNs();
+  const AffectedRays affected = UntraceAround(destroyed);
+  stats_.trace_ns += NowNs() - t;
+  ForgetShrunkCells(destroyed);
+
+  // Phase D: insert.
+  t = NowNs();
+  InvalidateCellCounts(destroyed);
+  const std::vector<std::uint32_t> new_rays = InsertCandidates(candidates, hint);
+  ++epoch_;
+  stats_.insert_ns += NowNs() - t;
+
+  // Phase E: retrace the affected rays, trace the new ones.
+  t = NowNs();
+  RetraceAround(affected);
+  TraceRays(new_rays, &stats_.rays_traced);
+  stats_.trace_ns += NowNs() - t;
+}
+
+// Locates each candidate (hint: the previous one, returned in *hint) and
+// computes its conflict zone D; rejects duplicates, points outside the hull
+// and zones touching retired cells that carry emitted surface. Returns
+// whether some insertable candidate's D meets O.
+bool Carver::Impl::LocateConflictZones(std::vector<Candidate>* candidates, Cell* hint) {
   std::vector<Dt::Facet> facets;
   bool any_shrink = false;
   for (Candidate& cand : *candidates) {
     Dt::Locate_type lt;
     int li = 0;
     int lj = 0;
-    const Cell c = hint != Cell() ? dt_.locate(cand.position, lt, li, lj, hint)
-                                  : dt_.locate(cand.position, lt, li, lj);
-    hint = c;
+    const Cell c = *hint != Cell() ? dt_.locate(cand.position, lt, li, lj, *hint)
+                                   : dt_.locate(cand.position, lt, li, lj);
+    *hint = c;
     const bool is_point = cand.point_slot != kNoSlot;
     if (lt == Dt::VERTEX) {
       if (is_point) {
@@ -387,38 +421,42 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
     any_shrink = any_shrink || cand.needs_shrink;
     cand.insertable = true;
   }
-  stats_.insert_ns += NowNs() - t;
+  return any_shrink;
+}
 
-  // Phase B: shrink O over E = D plus vertex rings, defer what stays in O.
-  t = NowNs();
-  if (any_shrink) {
-    // One shrink over the union of the regions E of all points in O. The
-    // topology does not change until the insertions: one star-cache pass.
-    const StarPassScope star_pass(*this);
-    const std::uint32_t region_stamp = NewStamp();
-    std::vector<Cell> region;
-    std::vector<Cell> targets;
-    for (Candidate& cand : *candidates) {
-      if (!cand.insertable || !cand.needs_shrink) continue;
-      int rings = options_.shrink_rings;
-      if (cand.point_slot != kNoSlot) {
-        rings = std::min<int>(options_.max_shrink_rings,
-                              rings + static_cast<int>(points_[cand.point_slot].attempts));
-      }
-      // E = cells sharing a vertex with the (rings - 1)-ring region: the
-      // last ring is represented by marking those vertices, not enumerated.
-      region.clear();
-      VertexRingRegion(cand.conflict, std::max(rings - 1, 0), region_stamp, &region);
-      if (rings == 0) continue;
-      for (const Cell& c : region) {
-        for (int i = 0; i < 4; ++i) c->vertex(i)->info().stamp = region_stamp;
-      }
-      for (const Cell& d : cand.conflict) {
-        if (InO(d)) targets.push_back(d);
-      }
+// One shrink over the union of the regions E of all candidates whose D meets
+// O. The topology does not change until the insertions: one star-cache pass.
+void Carver::Impl::ShrinkConflictRegions(const std::vector<Candidate>& candidates) {
+  const StarPassScope star_pass(*this);
+  const std::uint32_t region_stamp = NewStamp();
+  std::vector<Cell> region;
+  std::vector<Cell> targets;
+  for (const Candidate& cand : candidates) {
+    if (!cand.insertable || !cand.needs_shrink) continue;
+    int rings = options_.shrink_rings;
+    if (cand.point_slot != kNoSlot) {
+      rings = std::min<int>(options_.max_shrink_rings,
+                            rings + static_cast<int>(points_[cand.point_slot].attempts));
     }
-    Shrink(region_stamp, targets);
+    // E = cells sharing a vertex with the (rings - 1)-ring region: the
+    // last ring is represented by marking those vertices, not enumerated.
+    region.clear();
+    VertexRingRegion(cand.conflict, std::max(rings - 1, 0), region_stamp, &region);
+    if (rings == 0) continue;
+    for (const Cell& c : region) {
+      for (int i = 0; i < 4; ++i) c->vertex(i)->info().stamp = region_stamp;
+    }
+    for (const Cell& d : cand.conflict) {
+      if (InO(d)) targets.push_back(d);
+    }
   }
+  Shrink(region_stamp, targets);
+}
+
+// A candidate whose D still meets O after shrinking is deferred (a point is
+// retried at later updates with more rings). Returns the cells the remaining
+// insertions destroy.
+std::vector<Cell> Carver::Impl::DeferCandidatesInO(std::vector<Candidate>* candidates) {
   std::vector<std::uint32_t> next_pending;
   std::vector<Cell> destroyed;
   for (Candidate& cand : *candidates) {
@@ -439,25 +477,24 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
     destroyed.insert(destroyed.end(), cand.conflict.begin(), cand.conflict.end());
   }
   pending_ = std::move(next_pending);
-  stats_.shrink_ns += NowNs() - t;
+  return destroyed;
+}
 
-  // Phase C: untrace every ray contributing to a cell about to be destroyed.
-  t = NowNs();
-  const AffectedRays affected = UntraceAround(destroyed);
-  stats_.trace_ns += NowNs() - t;
-
-  // Cells shrunk out of O but about to be destroyed must not seed growing.
+// Cells shrunk out of O but about to be destroyed must not seed growing.
+void Carver::Impl::ForgetShrunkCells(const std::vector<Cell>& destroyed) {
   const std::uint32_t doomed = NewStamp();
   for (const Cell& d : destroyed) d->info().stamp = doomed;
   shrunk_.erase(std::remove_if(shrunk_.begin(), shrunk_.end(),
                                [doomed](const Cell& c) { return c->info().stamp == doomed; }),
                 shrunk_.end());
+}
 
-  // Phase D: insert. Cells of D not yet destroyed stay valid: only D cells
-  // and cells created in this batch can be in later conflict zones (whose
-  // vertices are new or vertices of D cells: their counts are invalidated).
-  t = NowNs();
-  InvalidateCellCounts(destroyed);
+// Cells of D not yet destroyed stay valid: only D cells and cells created in
+// this batch can be in later conflict zones (whose vertices are new or
+// vertices of D cells: their counts were invalidated before). Returns the
+// inserted points' rays, to be traced.
+std::vector<std::uint32_t> Carver::Impl::InsertCandidates(std::vector<Candidate>* candidates,
+                                                          Cell hint) {
   std::vector<std::uint32_t> new_rays;
   Cell insert_hint = hint;
   for (Candidate& cand : *candidates) {
@@ -487,14 +524,7 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
     }
     insert_hint = v->cell();
   }
-  ++epoch_;
-  stats_.insert_ns += NowNs() - t;
-
-  // Phase E: retrace the affected rays, trace the new ones.
-  t = NowNs();
-  RetraceAround(affected);
-  TraceRays(new_rays, &stats_.rays_traced);
-  stats_.trace_ns += NowNs() - t;
+  return new_rays;
 }
 
 CarverStats Carver::Impl::Update(const MapUpdate& update) {

@@ -17,18 +17,24 @@ std::string Carver::Impl::CheckInvariants() const {
   std::ostringstream problems;
   if (dt_.dimension() < 3) return "";
   if (!dt_.is_valid()) problems << "CGAL is_valid() failed; ";
+  const ExpectedCounts expected = RecomputeRayCounts(&problems);
+  const std::unordered_set<std::uint64_t> boundary = CheckCells(expected, &problems);
+  CheckLockRule(&problems);
+  CheckVertexCaches(&problems);
+  CheckBoundaryList(boundary, &problems);
+  return problems.str();
+}
 
-  // Votes and traversal counts recomputed from every traced ray.
-  struct Expected {
-    std::int64_t vote = 0;  // spread explicitly, as the paper states it
-    std::uint32_t traversals = 0;
-    std::uint32_t lateral[4] = {0, 0, 0, 0};
-  };
-  std::unordered_map<std::uint64_t, Expected> expected;
+// Votes and traversal counts recomputed from every traced ray, and each
+// traversal's entry in its cell's ray list.
+ExpectedCounts Carver::Impl::RecomputeRayCounts(std::ostringstream* problems) const {
+  ExpectedCounts expected;
   std::vector<WalkStep> path;
   std::uint64_t traced = 0;
+  std::uint64_t idle = 0;
   for (std::uint32_t r = 0; r < rays_.size(); ++r) {
     const RayRecord& ray = rays_[r];
+    idle += ray.state == RayState::kIdle;
     if (ray.state != RayState::kTraced) continue;
     ++traced;
     const CameraRecord& cam = cameras_[ray.camera];
@@ -36,20 +42,20 @@ std::string Carver::Impl::CheckInvariants() const {
     const Cell start = carving_internal::LocatePerturbed(dt_, cam.center, Cell());
     if (!cam.alive || pt.state != PointState::kInserted ||
         !carving_internal::WalkToVertex(dt_, start, cam.center, pt.vertex, &path)) {
-      problems << "traced ray " << r << " no longer walks; ";
+      *problems << "traced ray " << r << " no longer walks; ";
       continue;
     }
     const std::uint64_t entry =
         (static_cast<std::uint64_t>(r) << 32) | (ray.generation & kEntryGenerationMask);
     for (std::size_t k = 0; k < path.size(); ++k) {
       const Cell c = path[k].cell;
-      Expected& e = expected[c->info().id];
+      carving_internal::ExpectedCellCounts& e = expected[c->info().id];
       e.vote += w1_;
       ++e.traversals;
       const auto& list = c->info().rays;
       const std::uint64_t coded = entry | EntryStepCode(path[k].entry, path[k].exit);
       if (std::find(list.begin(), list.end(), coded) == list.end()) {
-        problems << "ray " << r << " missing from cell " << c->info().id << " ray list; ";
+        *problems << "ray " << r << " missing from cell " << c->info().id << " ray list; ";
       }
       if (!Spreads(path[k], pt.vertex->point())) continue;
       for (int j = 0; j < 4; ++j) {
@@ -66,34 +72,35 @@ std::string Carver::Impl::CheckInvariants() const {
       }
     }
   }
-  if (traced != live_rays_ - [&] {
-        std::uint64_t idle = 0;
-        for (const RayRecord& ray : rays_) idle += ray.state == RayState::kIdle;
-        return idle;
-      }()) {
-    problems << "live ray count mismatch; ";
-  }
+  if (traced != live_rays_ - idle) *problems << "live ray count mismatch; ";
+  return expected;
+}
 
+// Per finite cell: unique id, the lazily evaluated vote against the explicit
+// sum and the inflow form, the ray-list entries, and the O count.
+std::unordered_set<std::uint64_t> Carver::Impl::CheckCells(const ExpectedCounts& expected,
+                                                           std::ostringstream* problems) const {
   std::uint64_t o_count = 0;
   std::unordered_set<std::uint64_t> ids;
   std::unordered_set<std::uint64_t> boundary;
   int vote_errors = 0;
   for (auto c = dt_.finite_cells_begin(); c != dt_.finite_cells_end(); ++c) {
     const auto& info = c->info();
-    if (info.id == 0 || !ids.insert(info.id).second) problems << "bad or repeated cell id; ";
+    if (info.id == 0 || !ids.insert(info.id).second) *problems << "bad or repeated cell id; ";
     const auto it = expected.find(info.id);
-    const Expected e = it == expected.end() ? Expected() : it->second;
+    const carving_internal::ExpectedCellCounts e =
+        it == expected.end() ? carving_internal::ExpectedCellCounts() : it->second;
     const std::int64_t vote = Vote(c);
     if (VoteFromInflow(c, false) != vote && vote_errors++ < 5) {
-      problems << "cell " << info.id << " inflow vote " << VoteFromInflow(c, false)
-               << " differs from the 2-ring sum " << vote << "; ";
+      *problems << "cell " << info.id << " inflow vote " << VoteFromInflow(c, false)
+                << " differs from the 2-ring sum " << vote << "; ";
     }
     const bool lateral_ok =
         std::equal(std::begin(e.lateral), std::end(e.lateral), std::begin(info.lateral));
     if ((e.vote != vote || e.traversals != info.traversals || !lateral_ok) && vote_errors++ < 5) {
-      problems << "cell " << info.id << " vote " << vote << "/" << info.traversals
-               << (lateral_ok ? "" : " (lateral counts differ)") << " expected " << e.vote << "/"
-               << e.traversals << "; ";
+      *problems << "cell " << info.id << " vote " << vote << "/" << info.traversals
+                << (lateral_ok ? "" : " (lateral counts differ)") << " expected " << e.vote << "/"
+                << e.traversals << "; ";
     }
     // Exactly one live ray-list entry per live traversal (a local retrace
     // that left an entry behind would make a later one walk a wrong stretch).
@@ -101,8 +108,8 @@ std::string Carver::Impl::CheckInvariants() const {
         std::count_if(info.rays.begin(), info.rays.end(),
                       [this](std::uint64_t entry) { return RayEntryLive(entry); }));
     if (live_entries != info.traversals && vote_errors++ < 5) {
-      problems << "cell " << info.id << " has " << live_entries << " live ray entries for "
-               << info.traversals << " traversals; ";
+      *problems << "cell " << info.id << " has " << live_entries << " live ray entries for "
+                << info.traversals << " traversals; ";
     }
     if (info.flags & kInO) {
       if (!(info.flags & kRetired)) ++o_count;
@@ -114,7 +121,12 @@ std::string Carver::Impl::CheckInvariants() const {
       }
     }
   }
-  // Lock rule: a changeable cell shares no vertex with a retired cell.
+  if (o_count != o_cells_) *problems << "O count " << o_cells_ << " vs " << o_count << "; ";
+  return boundary;
+}
+
+// Lock rule: a changeable cell shares no vertex with a retired cell.
+void Carver::Impl::CheckLockRule(std::ostringstream* problems) const {
   std::unordered_set<std::uint64_t> retired_vertices;
   for (auto c = dt_.finite_cells_begin(); c != dt_.finite_cells_end(); ++c) {
     if (!(c->info().flags & kRetired)) continue;
@@ -124,11 +136,17 @@ std::string Carver::Impl::CheckInvariants() const {
     if (c->info().flags & (kLocked | kRetired)) continue;
     for (int i = 0; i < 4; ++i) {
       if (retired_vertices.count(c->vertex(i)->info().key)) {
-        problems << "unlocked cell " << c->info().id << " touches retired space; ";
+        *problems << "unlocked cell " << c->info().id << " touches retired space; ";
         break;
       }
     }
   }
+}
+
+// What the vertices cache: O-incidence counts, incident-cell counts, star
+// numberings with their O masks, several-at-once memos. Stops at the first
+// stale vertex.
+void Carver::Impl::CheckVertexCaches(std::ostringstream* problems) const {
   std::unordered_map<std::uint64_t, std::uint32_t> incident_o;
   for (auto c = dt_.all_cells_begin(); c != dt_.all_cells_end(); ++c) {
     if (!InO(c)) continue;
@@ -137,8 +155,8 @@ std::string Carver::Impl::CheckInvariants() const {
   for (auto v = dt_.finite_vertices_begin(); v != dt_.finite_vertices_end(); ++v) {
     const auto it = incident_o.find(v->info().key);
     if (v->info().o_cells != (it == incident_o.end() ? 0U : it->second)) {
-      problems << "vertex " << v->info().key << " O-incidence count " << v->info().o_cells
-               << " is stale; ";
+      *problems << "vertex " << v->info().key << " O-incidence count " << v->info().o_cells
+                << " is stale; ";
       break;
     }
     // A cached incident-cell count claimed valid for this topology epoch.
@@ -146,8 +164,8 @@ std::string Carver::Impl::CheckInvariants() const {
       std::vector<Cell> star;
       dt_.incident_cells(v, std::back_inserter(star));
       if (star.size() != v->info().cell_count) {
-        problems << "vertex " << v->info().key << " cached cell count " << v->info().cell_count
-                 << " vs " << star.size() << "; ";
+        *problems << "vertex " << v->info().key << " cached cell count " << v->info().cell_count
+                  << " vs " << star.size() << "; ";
         break;
       }
     }
@@ -170,7 +188,7 @@ std::string Carver::Impl::CheckInvariants() const {
         if (InO(c)) mask[slot >> 6] |= bit;
       }
       if (!slots_ok || mask[0] != vi.o_mask[0] || mask[1] != vi.o_mask[1]) {
-        problems << "vertex " << vi.key << " star numbering or O mask is stale; ";
+        *problems << "vertex " << vi.key << " star numbering or O mask is stale; ";
         break;
       }
     }
@@ -183,30 +201,33 @@ std::string Carver::Impl::CheckInvariants() const {
       std::vector<Cell> group;
       Vertex blocker;
       if (EvaluateGroupChange(v, adding, &star, &group, &blocker) || group.empty() == attempted) {
-        problems << "vertex " << v->info().key << " several-at-once memo is stale; ";
+        *problems << "vertex " << v->info().key << " several-at-once memo is stale; ";
         break;
       }
     }
   }
-  if (o_count != o_cells_) problems << "O count " << o_cells_ << " vs " << o_count << "; ";
+}
+
+// The live surface list against the boundary facets the cell scan found.
+void Carver::Impl::CheckBoundaryList(const std::unordered_set<std::uint64_t>& boundary,
+                                     std::ostringstream* problems) const {
   if (boundary.size() != boundary_facets_) {
-    problems << "boundary size " << boundary_facets_ << " vs " << boundary.size() << "; ";
+    *problems << "boundary size " << boundary_facets_ << " vs " << boundary.size() << "; ";
   }
   std::uint64_t listed = 0;
   for (std::size_t k = 0; k < boundary_cells_.size(); ++k) {
     const Cell& c = boundary_cells_[k];
     if (c->info().boundary_slot != k || c->info().boundary_mask == 0) {
-      problems << "boundary list slot mismatch; ";
+      *problems << "boundary list slot mismatch; ";
     }
     for (int i = 0; i < 4; ++i) {
       if (!(c->info().boundary_mask & (1U << i))) continue;
       ++listed;
       const std::uint64_t key = c->info().id * 4 + static_cast<std::uint64_t>(i);
-      if (boundary.count(key) == 0) problems << "stale boundary facet " << key << "; ";
+      if (boundary.count(key) == 0) *problems << "stale boundary facet " << key << "; ";
     }
   }
-  if (listed != boundary_facets_) problems << "boundary facet count mismatch; ";
-  return problems.str();
+  if (listed != boundary_facets_) *problems << "boundary facet count mismatch; ";
 }
 
 std::uint64_t Carver::Impl::CountCriticalArtifacts() const {

@@ -17,6 +17,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <iosfwd>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -50,6 +51,15 @@ std::uint32_t TakeSlot(std::vector<Record>* records, std::vector<std::uint32_t>*
   records->emplace_back();
   return static_cast<std::uint32_t>(records->size() - 1);
 }
+
+// What the self check (carver_check.cc) expects of one cell, recomputed from
+// every traced ray with the votes spread explicitly as the paper states them.
+struct ExpectedCellCounts {
+  std::int64_t vote = 0;
+  std::uint32_t traversals = 0;
+  std::uint32_t lateral[4] = {0, 0, 0, 0};
+};
+using ExpectedCounts = std::unordered_map<std::uint64_t, ExpectedCellCounts>;  // by cell id
 
 // A cell's ray-list entry: ray slot (32 bits), the walk's entry and exit
 // facet in that cell (3 bits each, +1, 0 = none), ray generation (26 bits).
@@ -141,6 +151,7 @@ using carving_internal::Candidate;
 using carving_internal::Cell;
 using carving_internal::Dt;
 using carving_internal::EntryStepCode;
+using carving_internal::ExpectedCounts;
 using carving_internal::kEntryCodeShift;
 using carving_internal::kEntryGenerationMask;
 using carving_internal::LocalRetrace;
@@ -169,6 +180,16 @@ class Carver::Impl {
   CarverStats Totals() const;
 
  private:
+  // carver_check.cc: the steps of CheckInvariants; each appends what fails.
+  ExpectedCounts RecomputeRayCounts(std::ostringstream* problems) const;
+  // Returns the boundary facets of O (cell id * 4 + facet) found by the scan.
+  std::unordered_set<std::uint64_t> CheckCells(const ExpectedCounts& expected,
+                                               std::ostringstream* problems) const;
+  void CheckLockRule(std::ostringstream* problems) const;
+  void CheckVertexCaches(std::ostringstream* problems) const;
+  void CheckBoundaryList(const std::unordered_set<std::uint64_t>& boundary,
+                         std::ostringstream* problems) const;
+
   // carver.cc: input, Steiner grid, insertion pipeline.
   void AddCamera(const MapCamera& camera, std::vector<Candidate>* candidates);
   void AddPoint(const MapPoint& point, std::vector<Candidate>* candidates);
@@ -178,6 +199,12 @@ class Carver::Impl {
   Cell UndoInsertion(Vertex v);
   void RefuseForCellCap(const Candidate& candidate);
   void InsertBatch(std::vector<Candidate>* candidates);
+  // The steps of InsertBatch.
+  bool LocateConflictZones(std::vector<Candidate>* candidates, Cell* hint);
+  void ShrinkConflictRegions(const std::vector<Candidate>& candidates);
+  std::vector<Cell> DeferCandidatesInO(std::vector<Candidate>* candidates);
+  void ForgetShrunkCells(const std::vector<Cell>& destroyed);
+  std::vector<std::uint32_t> InsertCandidates(std::vector<Candidate>* candidates, Cell hint);
   void FinishInsertedVertex(Vertex v, const Candidate& candidate);
   void AssignIdsAround(Vertex v, std::uint8_t extra_flags);
   void RejectPoint(std::uint32_t slot);
