@@ -6,6 +6,7 @@ target_compile_definitions(edgecarve_test_support PRIVATE
   EDGECARVE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 edgecarve_target_defaults(edgecarve_test_support)
 
+add_subdirectory(support)
 add_subdirectory(core)
 add_subdirectory(drivers)
 add_subdirectory(daemon)

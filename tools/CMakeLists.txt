@@ -1,4 +1,5 @@
 # tools: command-line programs.
+add_subdirectory(synthetic_drive)
 add_subdirectory(bench)
 add_subdirectory(eval)
 add_subdirectory(sim)

@@ -30,7 +30,7 @@
 
 #include "core/carving/carver.h"
 #include "core/carving/map_export.h"
-#include "core/carving/synthetic_drive.h"
+#include "tools/synthetic_drive/synthetic_drive.h"
 #include "core/mesh/ply.h"
 
 namespace {

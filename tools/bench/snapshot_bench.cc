@@ -13,7 +13,7 @@
 #include <string>
 
 #include "core/carving/carver.h"
-#include "core/carving/synthetic_drive.h"
+#include "tools/synthetic_drive/synthetic_drive.h"
 #include "daemon/chunk_store.h"
 #include "daemon/map_ply.h"
 #include "daemon/map_storage.h"

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/carving/map_export.h"
-#include "core/carving/synthetic_drive.h"
+#include "tools/synthetic_drive/synthetic_drive.h"
 #include "core/common/error.h"
 #include "core/mesh/mesh_topology.h"
 #include "tests/core/carving/carver_test_support.h"

@@ -6,8 +6,8 @@ edgecarve_add_test(NAME core/frontend_chains
   SRCS frontend_edge_chains_test.cc
   LINK edgecarve_frontend edgecarve_common opencv_core opencv_imgproc)
 edgecarve_add_test(NAME core/frontend_synthetic
-  SRCS frontend_synthetic_test.cc synthetic_scene.cc
-  LINK edgecarve_frontend edgecarve_common)
+  SRCS frontend_synthetic_test.cc
+  LINK edgecarve_frontend edgecarve_test_scenes edgecarve_common)
 edgecarve_add_test(NAME core/frontend_kitti
   SRCS frontend_kitti_test.cc
   LINK edgecarve_frontend edgecarve_replay edgecarve_common)

@@ -10,7 +10,7 @@
 
 #include "core/common/error.h"
 #include "core/frontend/edge_point_frontend.h"
-#include "tests/core/frontend/synthetic_scene.h"
+#include "tests/support/synthetic_scene.h"
 
 namespace edgecarve {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/carving/synthetic_drive.h"
+#include "tools/synthetic_drive/synthetic_drive.h"
 
 #include <algorithm>
 #include <cmath>

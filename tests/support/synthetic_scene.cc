@@ -1,4 +1,4 @@
-#include "tests/core/frontend/synthetic_scene.h"
+#include "tests/support/synthetic_scene.h"
 
 #include <cmath>
 #include <cstdint>
