@@ -1,5 +1,5 @@
 // Per-keyframe timing and memory of the carving back-end on a synthetic
-// KITTI-like drive (tools/bench; numbers recorded in docs/CARVING.md).
+// KITTI-like drive (tools/bench; docs/CARVING.md has its figures).
 //
 //   edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]
 //       [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]
@@ -30,8 +30,8 @@
 
 #include "core/carving/carver.h"
 #include "core/carving/map_export.h"
-#include "tools/synthetic_drive/synthetic_drive.h"
 #include "core/mesh/ply.h"
+#include "tools/synthetic_drive/synthetic_drive.h"
 
 namespace {
 
@@ -80,9 +80,8 @@ class CountingSink : public edgecarve::RetiredSurfaceSink {
   std::uint64_t triangles = 0;
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// Command line; -1 means the library default where noted.
+struct DriveArgs {
   int keyframes = 600;
   int points = 1200;
   int ich = 1;
@@ -106,206 +105,204 @@ int main(int argc, char** argv) {
   double rate_hz = 10.0;
   int min_views = 5;
   int max_views = 10;
-  const char* usage =
-      "usage: edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]\n"
-      "  [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]\n"
-      "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n"
-      "  [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]\n"
-      "  [--max-shrink-rings N] [--per-update 0|1] [--bridge CELLS] [--body 0|1]\n"
-      "  [--mesh-out PREFIX [--mesh-every K] [--like MESH.ply]]\n";
+};
+
+constexpr const char* kUsage =
+    "usage: edgecarve-carving-drive [--keyframes N] [--points P] [--ich 0|1]\n"
+    "  [--threshold VOTES] [--retire 0|1] [--artifacts-every K] [--report-every K]\n"
+    "  [--export FILE] [--rate HZ] [--views MIN-MAX] [--max-rays N] [--input FILE]\n"
+    "  [--require-traversal 0|1] [--cone-stop METRES] [--removal-spread UPDATES]\n"
+    "  [--max-shrink-rings N] [--per-update 0|1] [--bridge CELLS] [--body 0|1]\n"
+    "  [--mesh-out PREFIX [--mesh-every K] [--like MESH.ply]]\n";
+
+// Returns the exit code when the program is to stop here (help, bad
+// arguments), else -1.
+int ParseArgs(int argc, char** argv, DriveArgs* a) {
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--help" || key == "-h") {
-      std::fputs(usage, stdout);
+      std::fputs(kUsage, stdout);
       return 0;
     }
     if (i + 1 >= argc) {
-      std::fprintf(stderr, "%s needs a value\n%s", key.c_str(), usage);
+      std::fprintf(stderr, "%s needs a value\n%s", key.c_str(), kUsage);
       return 2;
     }
     const char* value = argv[i + 1];
     if (key == "--keyframes")
-      keyframes = std::atoi(value);
+      a->keyframes = std::atoi(value);
     else if (key == "--points")
-      points = std::atoi(value);
+      a->points = std::atoi(value);
     else if (key == "--ich")
-      ich = std::atoi(value);
+      a->ich = std::atoi(value);
     else if (key == "--threshold")
-      threshold = std::atof(value);
+      a->threshold = std::atof(value);
     else if (key == "--require-traversal")
-      require_traversal = std::atoi(value);
+      a->require_traversal = std::atoi(value);
     else if (key == "--cone-stop")
-      cone_stop_m = std::atof(value);
+      a->cone_stop_m = std::atof(value);
     else if (key == "--retire")
-      retire = std::atoi(value);
+      a->retire = std::atoi(value);
     else if (key == "--removal-spread")
-      removal_spread = std::atoi(value);
+      a->removal_spread = std::atoi(value);
     else if (key == "--max-shrink-rings")
-      max_shrink_rings = std::atoi(value);
+      a->max_shrink_rings = std::atoi(value);
     else if (key == "--artifacts-every")
-      artifacts_every = std::atoi(value);
+      a->artifacts_every = std::atoi(value);
     else if (key == "--report-every")
-      report_every = std::atoi(value);
+      a->report_every = std::atoi(value);
     else if (key == "--per-update")
-      per_update = std::atoi(value);
+      a->per_update = std::atoi(value);
     else if (key == "--mesh-out")
-      mesh_out = value;
+      a->mesh_out = value;
     else if (key == "--bridge")
-      bridge = std::atoi(value);
+      a->bridge = std::atoi(value);
     else if (key == "--body")
-      body = std::atoi(value);
+      a->body = std::atoi(value);
     else if (key == "--like")
-      like_path = value;
+      a->like_path = value;
     else if (key == "--mesh-every")
-      mesh_every = std::atoi(value);
+      a->mesh_every = std::atoi(value);
     else if (key == "--export")
-      export_path = value;
+      a->export_path = value;
     else if (key == "--input")
-      input_path = value;
+      a->input_path = value;
     else if (key == "--max-rays")
-      max_rays = std::atoi(value);
+      a->max_rays = std::atoi(value);
     else if (key == "--rate")
-      rate_hz = std::atof(value);
+      a->rate_hz = std::atof(value);
     else if (key == "--views") {
-      if (std::sscanf(value, "%d-%d", &min_views, &max_views) != 2) return 2;
+      if (std::sscanf(value, "%d-%d", &a->min_views, &a->max_views) != 2) return 2;
     } else {
-      std::fprintf(stderr, "unknown option %s\n%s", key.c_str(), usage);
+      std::fprintf(stderr, "unknown option %s\n%s", key.c_str(), kUsage);
       return 2;
     }
   }
+  return -1;
+}
+
+edgecarve::CarverOptions CarverOptionsFrom(const DriveArgs& a) {
   edgecarve::CarverOptions options;
-  options.inverse_cone_enabled = ich != 0;
-  if (threshold > 0.0) options.free_vote_threshold = threshold;
-  options.require_traversal = require_traversal != 0;
-  options.cone_stop_m = cone_stop_m;
-  options.retirement_enabled = retire != 0;
-  if (removal_spread >= 0) options.retire_removal_spread = removal_spread;
-  if (max_shrink_rings >= 0) options.max_shrink_rings = max_shrink_rings;
-  if (max_rays >= 0) options.max_rays_per_point = static_cast<std::size_t>(max_rays);
-  if (bridge >= 0) options.bridge_max_cells = static_cast<std::size_t>(bridge);
-  if (body == 0) options.body_box_m.clear();
+  options.inverse_cone_enabled = a.ich != 0;
+  if (a.threshold > 0.0) options.free_vote_threshold = a.threshold;
+  options.require_traversal = a.require_traversal != 0;
+  options.cone_stop_m = a.cone_stop_m;
+  options.retirement_enabled = a.retire != 0;
+  if (a.removal_spread >= 0) options.retire_removal_spread = a.removal_spread;
+  if (a.max_shrink_rings >= 0) options.max_shrink_rings = a.max_shrink_rings;
+  if (a.max_rays >= 0) options.max_rays_per_point = static_cast<std::size_t>(a.max_rays);
+  if (a.bridge >= 0) options.bridge_max_cells = static_cast<std::size_t>(a.bridge);
+  if (a.body == 0) options.body_box_m.clear();
+  return options;
+}
+
+edgecarve::SyntheticDriveOptions DriveOptionsFrom(const DriveArgs& a) {
   edgecarve::SyntheticDriveOptions drive_options;
-  drive_options.points_per_keyframe = points;
-  drive_options.keyframe_rate_hz = rate_hz;
-  drive_options.min_views = min_views;
-  drive_options.max_views = max_views;
-  CountingSink sink;
-  edgecarve::Carver carver(options, &sink);
-  edgecarve::SyntheticDrive drive(drive_options);
-  std::vector<edgecarve::MapUpdate> recorded;
-  if (!input_path.empty()) {
-    std::ifstream in(input_path);
-    if (!in) {
-      std::fprintf(stderr, "cannot read %s\n", input_path.c_str());
-      return 2;
-    }
-    try {
-      recorded = edgecarve::ReadMapInput(in, input_path);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "%s\n", e.what());
-      return 2;
-    }
-    keyframes = std::min<int>(keyframes, static_cast<int>(recorded.size()));
+  drive_options.points_per_keyframe = a.points;
+  drive_options.keyframe_rate_hz = a.rate_hz;
+  drive_options.min_views = a.min_views;
+  drive_options.max_views = a.max_views;
+  return drive_options;
+}
+
+// Reads --input into *recorded and caps the keyframes at its length; false
+// (with the reason on stderr) when it cannot be read.
+bool ReadRecordedInput(DriveArgs* a, std::vector<edgecarve::MapUpdate>* recorded) {
+  if (a->input_path.empty()) return true;
+  std::ifstream in(a->input_path);
+  if (!in) {
+    std::fprintf(stderr, "cannot read %s\n", a->input_path.c_str());
+    return false;
   }
-  edgecarve::PlyMetadata meta;
-  if (!like_path.empty()) edgecarve::ReadPlyFile(like_path, &meta);
-  std::ofstream export_file;
-  if (!export_path.empty()) {
-    export_file.open(export_path);
-    edgecarve::WriteMapInputHeader(export_file);
+  try {
+    *recorded = edgecarve::ReadMapInput(in, a->input_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return false;
   }
-  std::vector<double> cpu, total, insert, shrink, trace, grow, retire_ms, extract;
+  a->keyframes = std::min<int>(a->keyframes, static_cast<int>(recorded->size()));
+  return true;
+}
+
+// Per-update stage times (ms) and the walk's throughput.
+struct StageTimes {
+  std::vector<double> cpu, total, insert, shrink, trace, grow, retire, extract;
   std::uint64_t traversed = 0;
   double trace_s = 0.0;
-  std::uint64_t artifacts_sum = 0;
-  int artifact_samples = 0;
-  std::printf("# km rss_mb peak_mb cells vertices o_cells live_tris live_rays sink_tris\n");
-  for (int k = 0; k < keyframes; ++k) {
-    const edgecarve::MapUpdate update =
-        recorded.empty() ? drive.Next() : std::move(recorded[static_cast<std::size_t>(k)]);
-    if (export_file.is_open()) edgecarve::WriteMapUpdate(update, export_file);
-    const double cpu0 = ThreadCpuMs();
-    const edgecarve::CarverStats s = carver.Update(update);
-    cpu.push_back(ThreadCpuMs() - cpu0);
-    const auto t0 = std::chrono::steady_clock::now();
-    edgecarve::TriangleMesh mesh;
-    carver.ExtractLiveMesh(&mesh);
-    const double extract_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+  void Add(const edgecarve::CarverStats& s, double cpu_ms, double extract_ms) {
+    cpu.push_back(cpu_ms);
     total.push_back(s.total_ns * 1e-6);
     insert.push_back(s.insert_ns * 1e-6);
     shrink.push_back(s.shrink_ns * 1e-6);
     trace.push_back(s.trace_ns * 1e-6);
     grow.push_back(s.grow_ns * 1e-6);
-    retire_ms.push_back(s.retire_ns * 1e-6);
+    retire.push_back(s.retire_ns * 1e-6);
     extract.push_back(extract_ms);
     traversed += s.cells_traversed;
     trace_s += s.trace_ns * 1e-9;
-    if (per_update != 0) {
-      std::printf(
-          "update %d points %zu inserted %llu deferred %llu retried %llu into_o %llu out_of_o %llu "
-          "cams_outside %llu total %.1f insert %.1f shrink %.1f trace %.1f grow %.1f retire %.1f "
-          "extract %.1f ms\n",
-          k, update.points.size(), static_cast<unsigned long long>(s.points_inserted),
-          static_cast<unsigned long long>(s.points_deferred),
-          static_cast<unsigned long long>(s.points_retried),
-          static_cast<unsigned long long>(s.cells_added_to_o),
-          static_cast<unsigned long long>(s.cells_removed_from_o),
-          static_cast<unsigned long long>(s.cameras_outside_o), total.back(), insert.back(),
-          shrink.back(), trace.back(), grow.back(), retire_ms.back(), extract_ms);
-    }
-    if (!mesh_out.empty() && mesh_every > 0 && k % mesh_every == mesh_every - 1) {
-      std::ofstream f(mesh_out + "-u" + std::to_string(k) + ".ply", std::ios::binary);
-      edgecarve::WritePly(mesh, meta, f);
-    }
-    if (artifacts_every > 0 && k % artifacts_every == artifacts_every - 1) {
-      artifacts_sum += carver.CountCriticalArtifacts();
-      ++artifact_samples;
-    }
-    if (report_every > 0 && k % report_every == report_every - 1) {
-      std::printf(
-          "%.3f %.1f %.1f %llu %llu %llu %zu %llu %llu\n", drive.distance_m() / 1000.0,
-          CurrentRssKb() / 1024.0, PeakRssKb() / 1024.0, static_cast<unsigned long long>(s.cells),
-          static_cast<unsigned long long>(s.vertices), static_cast<unsigned long long>(s.o_cells),
-          mesh.triangles.size(), static_cast<unsigned long long>(s.live_rays),
-          static_cast<unsigned long long>(sink.triangles));
-      std::fflush(stdout);
-    }
   }
-  if (!mesh_out.empty()) {
-    edgecarve::TriangleMesh live;
-    carver.ExtractLiveMesh(&live);
-    std::ofstream f(mesh_out + "-live.ply", std::ios::binary);
-    edgecarve::WritePly(live, meta, f);
-    edgecarve::TriangleMesh free_mesh;
-    carver.ExtractFreeSpaceBoundary(&free_mesh);
-    std::ofstream g(mesh_out + "-free.ply", std::ios::binary);
-    edgecarve::WritePly(free_mesh, meta, g);
-  }
-  const edgecarve::CarverStats t = carver.Totals();
-  if (input_path.empty()) {
-    std::printf("keyframes %d points/kf %d views %d-%d rate %.1f Hz", keyframes, points, min_views,
-                max_views, rate_hz);
-  } else {
-    std::printf("input %s: %d updates", input_path.c_str(), keyframes);
-  }
-  std::printf(" ich %d threshold %.2f rays/point %zu\n", ich, options.free_vote_threshold,
-              options.max_rays_per_point);
+};
+
+void PrintUpdateLine(int k, const edgecarve::MapUpdate& update, const edgecarve::CarverStats& s,
+                     const StageTimes& times) {
+  std::printf(
+      "update %d points %zu inserted %llu deferred %llu retried %llu into_o %llu out_of_o %llu "
+      "cams_outside %llu total %.1f insert %.1f shrink %.1f trace %.1f grow %.1f retire %.1f "
+      "extract %.1f ms\n",
+      k, update.points.size(), static_cast<unsigned long long>(s.points_inserted),
+      static_cast<unsigned long long>(s.points_deferred),
+      static_cast<unsigned long long>(s.points_retried),
+      static_cast<unsigned long long>(s.cells_added_to_o),
+      static_cast<unsigned long long>(s.cells_removed_from_o),
+      static_cast<unsigned long long>(s.cameras_outside_o), times.total.back(), times.insert.back(),
+      times.shrink.back(), times.trace.back(), times.grow.back(), times.retire.back(),
+      times.extract.back());
+}
+
+void PrintReportLine(double distance_m, const edgecarve::CarverStats& s,
+                     const edgecarve::TriangleMesh& mesh, std::uint64_t sink_triangles) {
+  std::printf("%.3f %.1f %.1f %llu %llu %llu %zu %llu %llu\n", distance_m / 1000.0,
+              CurrentRssKb() / 1024.0, PeakRssKb() / 1024.0,
+              static_cast<unsigned long long>(s.cells), static_cast<unsigned long long>(s.vertices),
+              static_cast<unsigned long long>(s.o_cells), mesh.triangles.size(),
+              static_cast<unsigned long long>(s.live_rays),
+              static_cast<unsigned long long>(sink_triangles));
+  std::fflush(stdout);
+}
+
+// The final live mesh and the boundary of every free cell (--mesh-out).
+void WriteFinalMeshes(const edgecarve::Carver& carver, const std::string& prefix,
+                      const edgecarve::PlyMetadata& meta) {
+  edgecarve::TriangleMesh live;
+  carver.ExtractLiveMesh(&live);
+  std::ofstream f(prefix + "-live.ply", std::ios::binary);
+  edgecarve::WritePly(live, meta, f);
+  edgecarve::TriangleMesh free_mesh;
+  carver.ExtractFreeSpaceBoundary(&free_mesh);
+  std::ofstream g(prefix + "-free.ply", std::ios::binary);
+  edgecarve::WritePly(free_mesh, meta, g);
+}
+
+void PrintStageRows(const StageTimes& times) {
   auto row = [](const char* name, const std::vector<double>& v) {
     std::printf("%-8s mean %7.2f ms  p50 %7.2f  p99 %7.2f  max %7.2f\n", name, Mean(v),
                 Percentile(v, 0.5), Percentile(v, 0.99), *std::max_element(v.begin(), v.end()));
   };
-  row("total", total);
-  row("cpu", cpu);
-  row("insert", insert);
-  row("shrink", shrink);
-  row("trace", trace);
-  row("grow", grow);
-  row("retire", retire_ms);
-  row("extract", extract);
+  row("total", times.total);
+  row("cpu", times.cpu);
+  row("insert", times.insert);
+  row("shrink", times.shrink);
+  row("trace", times.trace);
+  row("grow", times.grow);
+  row("retire", times.retire);
+  row("extract", times.extract);
   std::printf("walk throughput %.2f Mcells/s (%llu cells in trace stage %.2f s)\n",
-              traversed / std::max(trace_s, 1e-9) / 1e6, static_cast<unsigned long long>(traversed),
-              trace_s);
+              times.traversed / std::max(times.trace_s, 1e-9) / 1e6,
+              static_cast<unsigned long long>(times.traversed), times.trace_s);
+}
+
+void PrintTotals(const edgecarve::CarverStats& t) {
   std::printf(
       "inserted %llu deferred %llu retried %llu rej_cap %llu rej_locked %llu rej_norays %llu "
       "rej_dup %llu rej_outside %llu dropped %llu walk_failures %llu pending %llu\n",
@@ -335,6 +332,67 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(t.rays_retraced),
               static_cast<unsigned long long>(t.rays_untraced),
               static_cast<unsigned long long>(t.triangles_emitted));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  DriveArgs args;
+  const int stop = ParseArgs(argc, argv, &args);
+  if (stop >= 0) return stop;
+  const edgecarve::CarverOptions options = CarverOptionsFrom(args);
+  CountingSink sink;
+  edgecarve::Carver carver(options, &sink);
+  edgecarve::SyntheticDrive drive(DriveOptionsFrom(args));
+  std::vector<edgecarve::MapUpdate> recorded;
+  if (!ReadRecordedInput(&args, &recorded)) return 2;
+  edgecarve::PlyMetadata meta;
+  if (!args.like_path.empty()) edgecarve::ReadPlyFile(args.like_path, &meta);
+  std::ofstream export_file;
+  if (!args.export_path.empty()) {
+    export_file.open(args.export_path);
+    edgecarve::WriteMapInputHeader(export_file);
+  }
+  StageTimes times;
+  std::uint64_t artifacts_sum = 0;
+  int artifact_samples = 0;
+  const auto every = [](int k, int period) { return period > 0 && k % period == period - 1; };
+  std::printf("# km rss_mb peak_mb cells vertices o_cells live_tris live_rays sink_tris\n");
+  for (int k = 0; k < args.keyframes; ++k) {
+    const edgecarve::MapUpdate update =
+        recorded.empty() ? drive.Next() : std::move(recorded[static_cast<std::size_t>(k)]);
+    if (export_file.is_open()) edgecarve::WriteMapUpdate(update, export_file);
+    const double cpu0 = ThreadCpuMs();
+    const edgecarve::CarverStats s = carver.Update(update);
+    const double cpu_ms = ThreadCpuMs() - cpu0;
+    const auto t0 = std::chrono::steady_clock::now();
+    edgecarve::TriangleMesh mesh;
+    carver.ExtractLiveMesh(&mesh);
+    times.Add(
+        s, cpu_ms,
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (args.per_update != 0) PrintUpdateLine(k, update, s, times);
+    if (!args.mesh_out.empty() && every(k, args.mesh_every)) {
+      std::ofstream f(args.mesh_out + "-u" + std::to_string(k) + ".ply", std::ios::binary);
+      edgecarve::WritePly(mesh, meta, f);
+    }
+    if (every(k, args.artifacts_every)) {
+      artifacts_sum += carver.CountCriticalArtifacts();
+      ++artifact_samples;
+    }
+    if (every(k, args.report_every)) PrintReportLine(drive.distance_m(), s, mesh, sink.triangles);
+  }
+  if (!args.mesh_out.empty()) WriteFinalMeshes(carver, args.mesh_out, meta);
+  if (args.input_path.empty()) {
+    std::printf("keyframes %d points/kf %d views %d-%d rate %.1f Hz", args.keyframes, args.points,
+                args.min_views, args.max_views, args.rate_hz);
+  } else {
+    std::printf("input %s: %d updates", args.input_path.c_str(), args.keyframes);
+  }
+  std::printf(" ich %d threshold %.2f rays/point %zu\n", args.ich, options.free_vote_threshold,
+              options.max_rays_per_point);
+  PrintStageRows(times);
+  PrintTotals(carver.Totals());
   if (artifact_samples > 0) {
     std::printf("critical artifacts: mean %.2f per sample over %d samples\n",
                 static_cast<double>(artifacts_sum) / artifact_samples, artifact_samples);
