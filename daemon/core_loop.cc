@@ -174,15 +174,9 @@ void CoreLoop::ProcessOne(const Frame& frame) {
 }
 
 void CoreLoop::UpdateCounts() {
-  const MapCounts counts = builder_->Counts();
-  counters_.points.store(counts.points, std::memory_order_relaxed);
-  counters_.cells.store(counts.cells, std::memory_order_relaxed);
-  counters_.live_triangles.store(counts.live_triangles, std::memory_order_relaxed);
-  counters_.cameras_outside_o.store(counts.cameras_outside_o, std::memory_order_relaxed);
-  counters_.updates_with_cameras_outside_o.store(counts.updates_with_cameras_outside_o,
-                                                 std::memory_order_relaxed);
-  counters_.active_tracks.store(counts.active_tracks, std::memory_order_relaxed);
-  counters_.points_total.store(counts.points_total, std::memory_order_relaxed);
+  const MapCounts from = builder_->Counts();
+  CoreCounters* to = &counters_;
+  EDGECARVE_MAP_COUNTS_FIELDS(EDGECARVE_STATS_STORE)
 }
 
 void CoreLoop::MaybePublish() {

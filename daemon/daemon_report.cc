@@ -102,14 +102,7 @@ nlohmann::json DaemonImpl::Stats() const {
         {"processed", c.frames_processed.load()},
         {"keyframes", c.keyframes.load()}}},
       {"map",
-       {{"points", c.points.load()},
-        {"points_total", c.points_total.load()},
-        {"cells", c.cells.load()},
-        {"live_triangles", c.live_triangles.load()},
-        {"cameras_outside_o", c.cameras_outside_o.load()},
-        {"updates_with_cameras_outside_o", c.updates_with_cameras_outside_o.load()},
-        {"active_tracks", c.active_tracks.load()},
-        {"retired_chunks", view->retired.size()},
+       {{"retired_chunks", view->retired.size()},
         {"retired_pending_write", chunks_->PendingChunks()},
         {"triangles", view->Triangles()}}},
       {"stages",
@@ -132,6 +125,11 @@ nlohmann::json DaemonImpl::Stats() const {
       {"poses_rejected", c.poses_rejected.load()},
       {"snapshots", {{"written", snapshots.written}, {"failures", snapshots.failures}}},
       {"watchdog", {{"pings", notifier_.Pings()}, {"withheld", notifier_.Withheld()}}}};
+  {
+    nlohmann::json& json = stats["map"];
+    const CoreCounters& from = c;
+    EDGECARVE_MAP_COUNTS_FIELDS(EDGECARVE_STATS_JSON_ATOMIC)
+  }
   if (live_) stats["inputs"] = LiveSourceDetails(*live_);
   stats["disk"] = DiskJson();
   return stats;

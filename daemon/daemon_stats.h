@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "core/common/time.h"
+#include "daemon/map_builder.h"
 
 namespace edgecarve {
 
@@ -38,13 +39,8 @@ struct CoreCounters {
   std::atomic<std::uint64_t> budget_overruns{0};  // frames over their budget
   std::atomic<int> degrade_level{0};
   std::atomic<std::int64_t> budget_ns{0};  // current per-frame budget
-  std::atomic<std::uint64_t> points_total{0};
-  std::atomic<std::uint64_t> points{0};
-  std::atomic<std::uint64_t> cells{0};
-  std::atomic<std::uint64_t> live_triangles{0};
-  std::atomic<std::uint64_t> cameras_outside_o{0};
-  std::atomic<std::uint64_t> updates_with_cameras_outside_o{0};
-  std::atomic<std::uint64_t> active_tracks{0};
+  // The map builder's MapCounts, mirrored after every frame.
+  EDGECARVE_MAP_COUNTS_FIELDS(EDGECARVE_STATS_ATOMIC)
   std::atomic<std::uint64_t> deferred_updates{0};
   std::atomic<std::uint64_t> poses_rejected{0};
   std::atomic<std::uint64_t> views_published{0};

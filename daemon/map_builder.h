@@ -10,6 +10,7 @@
 
 #include "core/common/image.h"
 #include "core/common/pose.h"
+#include "core/common/stats_fields.h"
 #include "core/mesh/triangle_mesh.h"
 
 namespace edgecarve {
@@ -19,23 +20,29 @@ struct FrameWork {
   bool keyframe = false;
   std::uint64_t new_points = 0;  // points handed to the back-end by this frame
   DurationNs frontend_ns = 0;
-  DurationNs backend_ns = 0;       // back-end work finished since the previous frame
-  DurationNs backend_wait_ns = 0;  // time the core waited for room in the back-end queue
+  DurationNs backend_ns = 0;           // back-end work finished since the previous frame
+  DurationNs backend_wait_ns = 0;      // time the core waited for room in the back-end queue
   std::uint64_t deferred_updates = 0;  // keyframe updates waiting for the back-end
 };
 
-// State of the map after the latest call.
+// State of the map after the latest call. Listed once
+// (core/common/stats_fields.h): the struct, its atomic mirror in
+// CoreCounters (daemon_stats.h) and the "map" object of STATS
+// (daemon_report.cc) come from this list.
+#define EDGECARVE_MAP_COUNTS_FIELDS(X)                                                    \
+  X(std::uint64_t, points, kState, "points in the live triangulation")                    \
+  X(std::uint64_t, cells, kState, "live Delaunay cells")                                  \
+  X(std::uint64_t, live_triangles, kState, "live surface triangles")                      \
+  X(std::uint64_t, active_tracks, kState, "front-end tracks")                             \
+  X(std::uint64_t, points_total, kState, "points ever accepted by the front-end")         \
+  X(std::uint64_t, cameras_outside_o, kState,                                             \
+    "live cameras whose centre is not in carved space after the last update (0 when the " \
+    "carving invariant holds)")                                                           \
+  X(std::uint64_t, updates_with_cameras_outside_o, kState,                                \
+    "updates so far that ended with such a camera")
+
 struct MapCounts {
-  std::uint64_t points = 0;          // points in the live triangulation
-  std::uint64_t cells = 0;           // live Delaunay cells
-  std::uint64_t live_triangles = 0;  // live surface triangles
-  std::uint64_t active_tracks = 0;   // front-end tracks
-  std::uint64_t points_total = 0;    // points ever accepted by the front-end
-  // Live cameras whose centre is not in carved space after the last update,
-  // and how many updates so far ended with such a camera (both 0 when the
-  // carving invariant holds).
-  std::uint64_t cameras_outside_o = 0;
-  std::uint64_t updates_with_cameras_outside_o = 0;
+  EDGECARVE_MAP_COUNTS_FIELDS(EDGECARVE_STATS_MEMBER)
 };
 
 class MapBuilder {

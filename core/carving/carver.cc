@@ -39,41 +39,9 @@ std::uint64_t PackGrid(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
 
 bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
-void AddCounts(const CarverStats& s, CarverStats* t) {
-  t->insert_ns += s.insert_ns;
-  t->shrink_ns += s.shrink_ns;
-  t->trace_ns += s.trace_ns;
-  t->grow_ns += s.grow_ns;
-  t->retire_ns += s.retire_ns;
-  t->total_ns += s.total_ns;
-  t->points_received += s.points_received;
-  t->points_inserted += s.points_inserted;
-  t->points_deferred += s.points_deferred;
-  t->points_retried += s.points_retried;
-  t->rejected_cap += s.rejected_cap;
-  t->rejected_locked += s.rejected_locked;
-  t->rejected_no_rays += s.rejected_no_rays;
-  t->rejected_duplicate += s.rejected_duplicate;
-  t->rejected_outside += s.rejected_outside;
-  t->deferred_dropped += s.deferred_dropped;
-  t->steiner_inserted += s.steiner_inserted;
-  t->steiner_blocked += s.steiner_blocked;
-  t->rays_traced += s.rays_traced;
-  t->rays_retraced += s.rays_retraced;
-  t->rays_untraced += s.rays_untraced;
-  t->cells_traversed += s.cells_traversed;
-  t->walk_failures += s.walk_failures;
-  t->group_attempts += s.group_attempts;
-  t->group_successes += s.group_successes;
-  t->group_skipped += s.group_skipped;
-  t->bridged_changes += s.bridged_changes;
-  t->body_cells += s.body_cells;
-  t->bridge_cells += s.bridge_cells;
-  t->cells_added_to_o += s.cells_added_to_o;
-  t->cells_removed_from_o += s.cells_removed_from_o;
-  t->cells_retired += s.cells_retired;
-  t->vertices_removed += s.vertices_removed;
-  t->triangles_emitted += s.triangles_emitted;
+// The kSum fields of one update into the running totals.
+void AddCounts(const CarverStats& from, CarverStats* to) {
+  EDGECARVE_CARVER_STATS_FIELDS(EDGECARVE_STATS_ADD)
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 
 #include "core/carving/carver_options.h"
 #include "core/common/map_input.h"
+#include "core/common/stats_fields.h"
 #include "core/mesh/triangle_mesh.h"
 
 namespace edgecarve {
@@ -49,60 +50,62 @@ class InMemorySurfaceSink : public RetiredSurfaceSink {
   std::vector<TriangleMesh> chunks_;
 };
 
-// One Update(): stage times (ns) and counts.
+// One Update(): stage times (ns) and counts, then the state after it
+// (kState: Carver::Totals() sums the rest over all updates and reports the
+// state now). Listed once (core/common/stats_fields.h).
+#define EDGECARVE_CARVER_STATS_FIELDS(X)                                                       \
+  X(std::int64_t, insert_ns, kSum, "Steiner + point location, conflict zones, insertion")      \
+  X(std::int64_t, shrink_ns, kSum, "shrinking O before insertion")                             \
+  X(std::int64_t, trace_ns, kSum, "untrace, insertion-affected retrace, new rays")             \
+  X(std::int64_t, grow_ns, kSum, "growing O (incl. incremental boundary upkeep)")              \
+  X(std::int64_t, retire_ns, kSum, "retirement, sink output, vertex removal")                  \
+  X(std::int64_t, total_ns, kSum, "the whole update")                                          \
+  X(std::uint64_t, points_received, kSum, "points in the update")                              \
+  X(std::uint64_t, points_inserted, kSum, "points that became vertices")                       \
+  X(std::uint64_t, points_deferred, kSum, "conflict zone still in O after shrinking")          \
+  X(std::uint64_t, points_retried, kSum, "earlier deferred points tried again")                \
+  X(std::uint64_t, rejected_cap, kSum, "max_points / max_cells reached")                       \
+  X(std::uint64_t, rejected_locked, kSum, "conflict zone touches retired space")               \
+  X(std::uint64_t, rejected_no_rays, kSum, "no camera within max_ray_length_m (or unknown)")   \
+  X(std::uint64_t, rejected_duplicate, kSum, "same position as an existing vertex")            \
+  X(std::uint64_t, rejected_outside, kSum, "outside the Steiner hull")                         \
+  X(std::uint64_t, deferred_dropped, kSum, "deferred points abandoned when retired")           \
+  X(std::uint64_t, steiner_inserted, kSum, "Steiner grid points inserted")                     \
+  X(std::uint64_t, steiner_blocked, kSum,                                                      \
+    "conflict zone reaches emitted surface, or cell cap: retried later")                       \
+  X(std::uint64_t, rays_traced, kSum, "new rays")                                              \
+  X(std::uint64_t, rays_retraced, kSum, "rays re-walked after their cells changed")            \
+  X(std::uint64_t, rays_untraced, kSum, "rays whose counts were taken out")                    \
+  X(std::uint64_t, cells_traversed, kSum, "by all walks of this update")                       \
+  X(std::uint64_t, walk_failures, kSum, "walks that did not reach their point (a bug)")        \
+  X(std::uint64_t, group_attempts, kSum, "several-at-once steps tried (grow and shrink)")      \
+  X(std::uint64_t, group_successes, kSum, "several-at-once steps kept")                        \
+  X(std::uint64_t, group_skipped, kSum,                                                        \
+    "of group_attempts: an earlier attempt at the same vertex failed and nothing it depends "  \
+    "on changed since (same outcome)")                                                         \
+  X(std::uint64_t, bridged_changes, kSum,                                                      \
+    "cells the single-cell test refused that joined (or left) O together with a few cells of " \
+    "their vertices' stars (CarverOptions::bridge_max_cells)")                                 \
+  X(std::uint64_t, body_cells, kSum, "cells newly found inside a vehicle body box")            \
+  X(std::uint64_t, bridge_cells, kSum, "the extra cells bridged changes moved")                \
+  X(std::uint64_t, cells_added_to_o, kSum, "cells that joined O")                              \
+  X(std::uint64_t, cells_removed_from_o, kSum, "cells that left O")                            \
+  X(std::uint64_t, cells_retired, kSum, "cells frozen by retirement")                          \
+  X(std::uint64_t, vertices_removed, kSum, "retired vertices removed")                         \
+  X(std::uint64_t, triangles_emitted, kSum, "to the sink")                                     \
+  X(std::uint64_t, cells, kState, "live cells")                                                \
+  X(std::uint64_t, vertices, kState, "live vertices")                                          \
+  X(std::uint64_t, o_cells, kState, "live cells in O")                                         \
+  X(std::uint64_t, surface_triangles, kState, "live boundary facets (incl. Steiner ones)")     \
+  X(std::uint64_t, live_rays, kState, "rays of live points")                                   \
+  X(std::uint64_t, pending_points, kState, "deferred, waiting for a retry")                    \
+  X(std::uint64_t, vertices_awaiting_removal, kState, "retired (retire_removal_spread)")       \
+  X(std::uint64_t, cameras_outside_o, kState,                                                  \
+    "live cameras whose centre's cell is not in O: each one is a camera enclosed by surface, " \
+    "so this is 0 after every update when all holds")
+
 struct CarverStats {
-  std::int64_t insert_ns = 0;  // Steiner + point location, conflict zones, insertion
-  std::int64_t shrink_ns = 0;  // shrinking O before insertion
-  std::int64_t trace_ns = 0;   // untrace, insertion-affected retrace, new rays
-  std::int64_t grow_ns = 0;    // growing O (incl. incremental boundary upkeep)
-  std::int64_t retire_ns = 0;  // retirement, sink output, vertex removal
-  std::int64_t total_ns = 0;
-
-  std::uint64_t points_received = 0;
-  std::uint64_t points_inserted = 0;
-  std::uint64_t points_deferred = 0;     // conflict zone still in O after shrinking
-  std::uint64_t points_retried = 0;      // earlier deferred points tried again
-  std::uint64_t rejected_cap = 0;        // max_points / max_cells reached
-  std::uint64_t rejected_locked = 0;     // conflict zone touches retired space
-  std::uint64_t rejected_no_rays = 0;    // no camera within max_ray_length_m (or unknown)
-  std::uint64_t rejected_duplicate = 0;  // same position as an existing vertex
-  std::uint64_t rejected_outside = 0;    // outside the Steiner hull
-  std::uint64_t deferred_dropped = 0;    // deferred points abandoned when retired
-  std::uint64_t steiner_inserted = 0;
-  std::uint64_t steiner_blocked =
-      0;  // conflict zone reaches emitted surface, or cell cap: retried later
-  std::uint64_t rays_traced = 0;    // new rays
-  std::uint64_t rays_retraced = 0;  // rays re-walked after their cells changed
-  std::uint64_t rays_untraced = 0;
-  std::uint64_t cells_traversed = 0;  // by all walks of this update
-  std::uint64_t walk_failures = 0;
-  std::uint64_t group_attempts = 0;  // several-at-once steps tried (grow and shrink)
-  std::uint64_t group_successes = 0;
-  // Of group_attempts: skipped because an earlier attempt at the same vertex
-  // failed and nothing it depends on changed since (same outcome).
-  std::uint64_t group_skipped = 0;
-  // Cells the single-cell test refused that joined (or left) O together
-  // with a few cells of their vertices' stars (CarverOptions::bridge_max_cells).
-  std::uint64_t bridged_changes = 0;
-  std::uint64_t bridge_cells = 0;  // the extra cells those changes moved
-  std::uint64_t body_cells = 0;    // cells newly found inside a vehicle body box
-  std::uint64_t cells_added_to_o = 0;
-  std::uint64_t cells_removed_from_o = 0;
-  std::uint64_t cells_retired = 0;
-  std::uint64_t vertices_removed = 0;
-  std::uint64_t triangles_emitted = 0;  // to the sink
-
-  // State after the update.
-  std::uint64_t cells = 0;
-  std::uint64_t vertices = 0;
-  std::uint64_t o_cells = 0;
-  std::uint64_t surface_triangles = 0;  // live boundary facets (incl. Steiner ones)
-  std::uint64_t live_rays = 0;
-  std::uint64_t pending_points = 0;             // deferred, waiting for a retry
-  std::uint64_t vertices_awaiting_removal = 0;  // retired (retire_removal_spread)
-  // Live cameras whose centre's cell is not in O: each one is a camera
-  // enclosed by surface, so this is 0 after every update when all holds.
-  std::uint64_t cameras_outside_o = 0;
+  EDGECARVE_CARVER_STATS_FIELDS(EDGECARVE_STATS_MEMBER)
 };
 
 class Carver {

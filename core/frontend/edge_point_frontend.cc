@@ -11,51 +11,15 @@
 
 namespace edgecarve {
 
-FrontendStats& FrontendStats::operator+=(const FrontendStats& o) {
-  frames += o.frames;
-  keyframes += o.keyframes;
-  tracks_in += o.tracks_in;
-  tracked += o.tracked;
-  lost_klt += o.lost_klt;
-  rejected_forward_backward += o.rejected_forward_backward;
-  rejected_epipolar += o.rejected_epipolar;
-  ended_small_motion += o.ended_small_motion;
-  ended_max_length += o.ended_max_length;
-  discarded_short += o.discarded_short;
-  extracted += o.extracted;
-  rejected_near_track += o.rejected_near_track;
-  rejected_edge_along_epipolar += o.rejected_edge_along_epipolar;
-  new_tracks += o.new_tracks;
-  estimated += o.estimated;
-  rejected_non_finite += o.rejected_non_finite;
-  rejected_degenerate += o.rejected_degenerate;
-  rejected_small_angle += o.rejected_small_angle;
-  rejected_behind_camera += o.rejected_behind_camera;
-  rejected_too_far += o.rejected_too_far;
-  rejected_reprojection += o.rejected_reprojection;
-  rejected_uncertain += o.rejected_uncertain;
-  accepted += o.accepted;
-  cut_tracks_budget += o.cut_tracks_budget;
-  cut_new_points_budget += o.cut_new_points_budget;
-  cut_new_points_cap += o.cut_new_points_cap;
-  extraction_skipped_budget += o.extraction_skipped_budget;
-  tracks_out += o.tracks_out;
+FrontendStats& FrontendStats::operator+=(const FrontendStats& from) {
+  FrontendStats* to = this;
+  EDGECARVE_FRONTEND_STATS_FIELDS(EDGECARVE_STATS_ADD)
   return *this;
 }
 
-FrontendTimings& FrontendTimings::operator+=(const FrontendTimings& o) {
-  pyramid_ns += o.pyramid_ns;
-  tracking_ns += o.tracking_ns;
-  filtering_ns += o.filtering_ns;
-  extraction_ns += o.extraction_ns;
-  estimation_ns += o.estimation_ns;
-  total_ns += o.total_ns;
-  pyramid_cpu_ns += o.pyramid_cpu_ns;
-  tracking_cpu_ns += o.tracking_cpu_ns;
-  filtering_cpu_ns += o.filtering_cpu_ns;
-  extraction_cpu_ns += o.extraction_cpu_ns;
-  estimation_cpu_ns += o.estimation_cpu_ns;
-  total_cpu_ns += o.total_cpu_ns;
+FrontendTimings& FrontendTimings::operator+=(const FrontendTimings& from) {
+  FrontendTimings* to = this;
+  EDGECARVE_FRONTEND_TIMINGS_FIELDS(EDGECARVE_STATS_ADD)
   return *this;
 }
 

@@ -32,45 +32,51 @@
 #include "core/common/image.h"
 #include "core/common/map_input.h"
 #include "core/common/pose.h"
+#include "core/common/stats_fields.h"
 #include "core/common/time.h"
 #include "core/frontend/frontend_options.h"
 
 namespace edgecarve {
 
 // Counts of one frame (or, from Totals(), summed over all frames so far).
+// Listed once (core/common/stats_fields.h); every field sums.
+#define EDGECARVE_FRONTEND_STATS_FIELDS(X)                                                 \
+  X(int, frames, kSum, "frames processed (1 per ProcessFrame)")                            \
+  X(int, keyframes, kSum, "keyframes among them")                                          \
+  /* Tracking. */                                                                          \
+  X(int, tracks_in, kSum, "active tracks entering the frame")                              \
+  X(int, tracked, kSum, "matches that passed every filter")                                \
+  X(int, lost_klt, kSum, "KLT failure or left the image")                                  \
+  X(int, rejected_forward_backward, kSum, "forward-backward error too large")              \
+  X(int, rejected_epipolar, kSum, "farther than eps_e from the epipolar line")             \
+  X(int, ended_small_motion, kSum, "moved less than d_min")                                \
+  X(int, ended_max_length, kSum, "live tracks ended at max_track_length")                  \
+  X(int, discarded_short, kSum, "ended tracks shorter than l_min")                         \
+  /* Extraction (keyframes). */                                                            \
+  X(int, extracted, kSum, "detector candidates")                                           \
+  X(int, rejected_near_track, kSum, "too close to an active track or the border")          \
+  X(int, rejected_edge_along_epipolar, kSum, "edge nearly parallel to its epipolar line")  \
+  X(int, new_tracks, kSum, "tracks started")                                               \
+  /* Estimation (keyframes and Finish). */                                                 \
+  X(int, estimated, kSum, "tracks sent to estimation")                                     \
+  X(int, rejected_non_finite, kSum, "NaN/inf in a measurement, a pose or the solution")                                 \
+  X(int, rejected_degenerate, kSum, "too few observations or degenerate geometry")         \
+  X(int, rejected_small_angle, kSum, "triangulation angle below the minimum")              \
+  X(int, rejected_behind_camera, kSum,                                                     \
+    "closer than min_depth_m to (or behind) an observing camera")                          \
+  X(int, rejected_too_far, kSum, "beyond max_range_m from every observing camera")         \
+  X(int, rejected_reprojection, kSum, "mean reprojection error above the bound")           \
+  X(int, rejected_uncertain, kSum, "position sigma above estimation.max_position_sigma_m") \
+  X(int, accepted, kSum, "points emitted")                                                 \
+  /* Budget and caps. */                                                                   \
+  X(int, cut_tracks_budget, kSum, "active tracks dropped by the time budget")              \
+  X(int, cut_new_points_budget, kSum, "candidates not started because of the time budget") \
+  X(int, cut_new_points_cap, kSum, "candidates not started because of max_active_tracks")  \
+  X(int, extraction_skipped_budget, kSum, "keyframes whose detection the budget skipped")  \
+  X(int, tracks_out, kSum, "active tracks after the frame")
+
 struct FrontendStats {
-  int frames = 0;     // frames processed (1 per ProcessFrame)
-  int keyframes = 0;  // keyframes among them
-  // Tracking.
-  int tracks_in = 0;                  // active tracks entering the frame
-  int tracked = 0;                    // matches that passed every filter
-  int lost_klt = 0;                   // KLT failure or left the image
-  int rejected_forward_backward = 0;  // forward-backward error too large
-  int rejected_epipolar = 0;          // farther than eps_e from the epipolar line
-  int ended_small_motion = 0;         // moved less than d_min
-  int ended_max_length = 0;           // live tracks ended at max_track_length
-  int discarded_short = 0;            // ended tracks shorter than l_min
-  // Extraction (keyframes).
-  int extracted = 0;                     // detector candidates
-  int rejected_near_track = 0;           // too close to an active track or the border
-  int rejected_edge_along_epipolar = 0;  // edge nearly parallel to its epipolar line
-  int new_tracks = 0;                    // tracks started
-  // Estimation (keyframes and Finish).
-  int estimated = 0;  // tracks sent to estimation
-  int rejected_non_finite = 0;
-  int rejected_degenerate = 0;
-  int rejected_small_angle = 0;
-  int rejected_behind_camera = 0;
-  int rejected_too_far = 0;
-  int rejected_reprojection = 0;
-  int rejected_uncertain = 0;  // position sigma above estimation.max_position_sigma_m
-  int accepted = 0;            // points emitted
-  // Budget and caps.
-  int cut_tracks_budget = 0;          // active tracks dropped by the time budget
-  int cut_new_points_budget = 0;      // candidates not started because of the time budget
-  int cut_new_points_cap = 0;         // candidates not started because of max_active_tracks
-  int extraction_skipped_budget = 0;  // keyframes whose detection the budget skipped entirely
-  int tracks_out = 0;                 // active tracks after the frame
+  EDGECARVE_FRONTEND_STATS_FIELDS(EDGECARVE_STATS_MEMBER)
 
   FrontendStats& operator+=(const FrontendStats& other);
 };
@@ -79,21 +85,23 @@ struct FrontendStats {
 // process, OpenCV's and the estimation threads included) during it: on a
 // loaded machine the wall time grows with the load, the CPU time much less.
 // Other threads of the calling process count too, so the CPU figures are
-// exact only where the front-end runs alone (the benchmark).
+// exact only where the front-end runs alone (the benchmark). Every field sums.
+#define EDGECARVE_FRONTEND_TIMINGS_FIELDS(X)                                           \
+  X(DurationNs, pyramid_ns, kSum, "image pyramid (with derivatives)")                  \
+  X(DurationNs, tracking_ns, kSum, "KLT (and the backward pass when enabled)")         \
+  X(DurationNs, filtering_ns, kSum, "epipolar / motion filters and track bookkeeping") \
+  X(DurationNs, extraction_ns, kSum, "detector, spacing test, new tracks")             \
+  X(DurationNs, estimation_ns, kSum, "triangulation + Gauss-Newton + MapUpdate")       \
+  X(DurationNs, total_ns, kSum, "the whole call")                                      \
+  X(DurationNs, pyramid_cpu_ns, kSum, "process CPU time of the same stages")           \
+  X(DurationNs, tracking_cpu_ns, kSum, "")                                             \
+  X(DurationNs, filtering_cpu_ns, kSum, "")                                            \
+  X(DurationNs, extraction_cpu_ns, kSum, "")                                           \
+  X(DurationNs, estimation_cpu_ns, kSum, "")                                           \
+  X(DurationNs, total_cpu_ns, kSum, "")
+
 struct FrontendTimings {
-  DurationNs pyramid_ns = 0;     // image pyramid (with derivatives)
-  DurationNs tracking_ns = 0;    // KLT (and the backward pass when enabled)
-  DurationNs filtering_ns = 0;   // epipolar / motion filters and track bookkeeping
-  DurationNs extraction_ns = 0;  // detector, spacing test, new tracks
-  DurationNs estimation_ns = 0;  // triangulation + Gauss-Newton + MapUpdate
-  DurationNs total_ns = 0;       // the whole call
-  // Process CPU time of the same stages.
-  DurationNs pyramid_cpu_ns = 0;
-  DurationNs tracking_cpu_ns = 0;
-  DurationNs filtering_cpu_ns = 0;
-  DurationNs extraction_cpu_ns = 0;
-  DurationNs estimation_cpu_ns = 0;
-  DurationNs total_cpu_ns = 0;
+  EDGECARVE_FRONTEND_TIMINGS_FIELDS(EDGECARVE_STATS_MEMBER)
 
   FrontendTimings& operator+=(const FrontendTimings& other);
 };
