@@ -31,4 +31,4 @@ budget:
 # frontend: and carving: take every key of FrontendOptions and CarverOptions
 # (core/frontend/frontend_options.h, core/carving/carver_options.h); their
 # defaults are the measured best configuration, so none is set here
-# (docs/CARVING.md, "Free space", has the figures behind them).
+# (docs/CARVING.md, "Why these defaults", has the figures behind them).

@@ -54,7 +54,7 @@ struct CarverOptions {
   // centimetres to a metre apart and carve nearly the same cells). KITTI
   // sample end to end, 2 against 3: laser rays blocked 32.3 against 31.1 %,
   // worst frame 44 against 43 %, gt -> mesh 0.278 against 0.281 m, and 20 %
-  // less back-end time (docs/CARVING.md, "Free space").
+  // less back-end time (docs/CARVING.md, "Rays per point").
   std::size_t max_rays_per_point = 2;
 
   // Shrinking before insertion: region E = conflict zone D plus this many
