@@ -39,46 +39,9 @@ std::uint64_t PackGrid(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
 
 bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
-void AddCounts(const CarverStats& s, CarverStats* t) {
-  t->insert_ns += s.insert_ns;
-  t->shrink_ns += s.shrink_ns;
-  t->trace_ns += s.trace_ns;
-  t->grow_ns += s.grow_ns;
-  t->retire_ns += s.retire_ns;
-  t->moving_ns += s.moving_ns;
-  t->total_ns += s.total_ns;
-  t->points_received += s.points_received;
-  t->points_inserted += s.points_inserted;
-  t->points_deferred += s.points_deferred;
-  t->points_retried += s.points_retried;
-  t->rejected_cap += s.rejected_cap;
-  t->rejected_locked += s.rejected_locked;
-  t->rejected_no_rays += s.rejected_no_rays;
-  t->rejected_duplicate += s.rejected_duplicate;
-  t->rejected_outside += s.rejected_outside;
-  t->deferred_dropped += s.deferred_dropped;
-  t->steiner_inserted += s.steiner_inserted;
-  t->steiner_blocked += s.steiner_blocked;
-  t->rays_traced += s.rays_traced;
-  t->rays_retraced += s.rays_retraced;
-  t->rays_untraced += s.rays_untraced;
-  t->cells_traversed += s.cells_traversed;
-  t->walk_failures += s.walk_failures;
-  t->group_attempts += s.group_attempts;
-  t->group_successes += s.group_successes;
-  t->group_skipped += s.group_skipped;
-  t->bridged_changes += s.bridged_changes;
-  t->body_cells += s.body_cells;
-  t->bridge_cells += s.bridge_cells;
-  t->cells_added_to_o += s.cells_added_to_o;
-  t->cells_removed_from_o += s.cells_removed_from_o;
-  t->cells_retired += s.cells_retired;
-  t->vertices_removed += s.vertices_removed;
-  t->triangles_emitted += s.triangles_emitted;
-  t->moving_checked += s.moving_checked;
-  t->points_removed_moving += s.points_removed_moving;
-  t->moving_deferred += s.moving_deferred;
-  t->moving_in_body += s.moving_in_body;
+// The kSum fields of one update into the running totals.
+void AddCounts(const CarverStats& from, CarverStats* to) {
+  EDGECARVE_CARVER_STATS_FIELDS(EDGECARVE_STATS_ADD)
 }
 
 }  // namespace
@@ -121,7 +84,7 @@ void Carver::Impl::FillState(CarverStats* s) const {
   s->vertices_awaiting_removal = removal_queue_.size();
 }
 
-CarverStats Carver::Impl::totals() const {
+CarverStats Carver::Impl::Totals() const {
   CarverStats t = totals_;
   FillState(&t);
   return t;
@@ -135,14 +98,7 @@ void Carver::Impl::AddCamera(const MapCamera& camera, std::vector<Candidate>* ca
   if (camera_slots_.count(camera.id) != 0) {
     throw InputError("carver camera " + std::to_string(camera.id), "camera id sent twice");
   }
-  std::uint32_t slot;
-  if (!free_cameras_.empty()) {
-    slot = free_cameras_.back();
-    free_cameras_.pop_back();
-  } else {
-    slot = static_cast<std::uint32_t>(cameras_.size());
-    cameras_.emplace_back();
-  }
+  const std::uint32_t slot = TakeSlot(&cameras_, &free_cameras_);
   CameraRecord& rec = cameras_[slot];
   rec = CameraRecord();
   rec.id = camera.id;
@@ -222,14 +178,7 @@ void Carver::Impl::AddPoint(const MapPoint& point, std::vector<Candidate>* candi
     ++stats_.rejected_cap;
     return;
   }
-  std::uint32_t slot;
-  if (!free_points_.empty()) {
-    slot = free_points_.back();
-    free_points_.pop_back();
-  } else {
-    slot = static_cast<std::uint32_t>(points_.size());
-    points_.emplace_back();
-  }
+  const std::uint32_t slot = TakeSlot(&points_, &free_points_);
   PointRecord& rec = points_[slot];
   rec = PointRecord();
   rec.id = point.id;
@@ -354,15 +303,49 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
   std::int64_t t = NowNs();
   // Phase A: conflict zones in the unchanged triangulation.
   Cell hint;
+  const bool any_shrink = LocateConflictZones(candidates, &hint);
+  stats_.insert_ns += NowNs() - t;
+
+  // Phase B: shrink O over E = D plus vertex rings, defer what stays in O.
+  t = NowNs();
+  if (any_shrink) ShrinkConflictRegions(*candidates);
+  const std::vector<Cell> destroyed = DeferCandidatesInO(candidates);
+  stats_.shrink_ns += NowNs() - t;
+
+  // Phase C: untrace every ray contributing to a cell about to be destroyed.
+  t = NowNs();
+  const AffectedRays affected = UntraceAround(destroyed);
+  stats_.trace_ns += NowNs() - t;
+  ForgetShrunkCells(destroyed);
+
+  // Phase D: insert.
+  t = NowNs();
+  InvalidateCellCounts(destroyed);
+  const std::vector<std::uint32_t> new_rays = InsertCandidates(candidates, hint);
+  ++epoch_;
+  stats_.insert_ns += NowNs() - t;
+
+  // Phase E: retrace the affected rays, trace the new ones.
+  t = NowNs();
+  RetraceAround(affected);
+  TraceRays(new_rays, &stats_.rays_traced);
+  stats_.trace_ns += NowNs() - t;
+}
+
+// Locates each candidate (hint: the previous one, returned in *hint) and
+// computes its conflict zone D; rejects duplicates, points outside the hull
+// and zones touching retired cells that carry emitted surface. Returns
+// whether some insertable candidate's D meets O.
+bool Carver::Impl::LocateConflictZones(std::vector<Candidate>* candidates, Cell* hint) {
   std::vector<Dt::Facet> facets;
   bool any_shrink = false;
   for (Candidate& cand : *candidates) {
     Dt::Locate_type lt;
     int li = 0;
     int lj = 0;
-    const Cell c = hint != Cell() ? dt_.locate(cand.position, lt, li, lj, hint)
-                                  : dt_.locate(cand.position, lt, li, lj);
-    hint = c;
+    const Cell c = *hint != Cell() ? dt_.locate(cand.position, lt, li, lj, *hint)
+                                   : dt_.locate(cand.position, lt, li, lj);
+    *hint = c;
     const bool is_point = cand.point_slot != kNoSlot;
     if (lt == Dt::VERTEX) {
       if (is_point) {
@@ -407,38 +390,42 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
     any_shrink = any_shrink || cand.needs_shrink;
     cand.insertable = true;
   }
-  stats_.insert_ns += NowNs() - t;
+  return any_shrink;
+}
 
-  // Phase B: shrink O over E = D plus vertex rings, defer what stays in O.
-  t = NowNs();
-  if (any_shrink) {
-    // One shrink over the union of the regions E of all points in O. The
-    // topology does not change until the insertions: one star-cache pass.
-    const StarPassScope star_pass(*this);
-    const std::uint32_t region_stamp = NewStamp();
-    std::vector<Cell> region;
-    std::vector<Cell> targets;
-    for (Candidate& cand : *candidates) {
-      if (!cand.insertable || !cand.needs_shrink) continue;
-      int rings = options_.shrink_rings;
-      if (cand.point_slot != kNoSlot) {
-        rings = std::min<int>(options_.max_shrink_rings,
-                              rings + static_cast<int>(points_[cand.point_slot].attempts));
-      }
-      // E = cells sharing a vertex with the (rings - 1)-ring region: the
-      // last ring is represented by marking those vertices, not enumerated.
-      region.clear();
-      VertexRingRegion(cand.conflict, std::max(rings - 1, 0), region_stamp, &region);
-      if (rings == 0) continue;
-      for (const Cell& c : region) {
-        for (int i = 0; i < 4; ++i) c->vertex(i)->info().stamp = region_stamp;
-      }
-      for (const Cell& d : cand.conflict) {
-        if (InO(d)) targets.push_back(d);
-      }
+// One shrink over the union of the regions E of all candidates whose D meets
+// O. The topology does not change until the insertions: one star-cache pass.
+void Carver::Impl::ShrinkConflictRegions(const std::vector<Candidate>& candidates) {
+  const StarPassScope star_pass(*this);
+  const std::uint32_t region_stamp = NewStamp();
+  std::vector<Cell> region;
+  std::vector<Cell> targets;
+  for (const Candidate& cand : candidates) {
+    if (!cand.insertable || !cand.needs_shrink) continue;
+    int rings = options_.shrink_rings;
+    if (cand.point_slot != kNoSlot) {
+      rings = std::min<int>(options_.max_shrink_rings,
+                            rings + static_cast<int>(points_[cand.point_slot].attempts));
     }
-    Shrink(region_stamp, targets);
+    // E = cells sharing a vertex with the (rings - 1)-ring region: the
+    // last ring is represented by marking those vertices, not enumerated.
+    region.clear();
+    VertexRingRegion(cand.conflict, std::max(rings - 1, 0), region_stamp, &region);
+    if (rings == 0) continue;
+    for (const Cell& c : region) {
+      for (int i = 0; i < 4; ++i) c->vertex(i)->info().stamp = region_stamp;
+    }
+    for (const Cell& d : cand.conflict) {
+      if (InO(d)) targets.push_back(d);
+    }
   }
+  Shrink(region_stamp, targets);
+}
+
+// A candidate whose D still meets O after shrinking is deferred (a point is
+// retried at later updates with more rings). Returns the cells the remaining
+// insertions destroy.
+std::vector<Cell> Carver::Impl::DeferCandidatesInO(std::vector<Candidate>* candidates) {
   std::vector<std::uint32_t> next_pending;
   std::vector<Cell> destroyed;
   for (Candidate& cand : *candidates) {
@@ -459,25 +446,24 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
     destroyed.insert(destroyed.end(), cand.conflict.begin(), cand.conflict.end());
   }
   pending_ = std::move(next_pending);
-  stats_.shrink_ns += NowNs() - t;
+  return destroyed;
+}
 
-  // Phase C: untrace every ray contributing to a cell about to be destroyed.
-  t = NowNs();
-  const AffectedRays affected = UntraceAround(destroyed);
-  stats_.trace_ns += NowNs() - t;
-
-  // Cells shrunk out of O but about to be destroyed must not seed growing.
+// Cells shrunk out of O but about to be destroyed must not seed growing.
+void Carver::Impl::ForgetShrunkCells(const std::vector<Cell>& destroyed) {
   const std::uint32_t doomed = NewStamp();
   for (const Cell& d : destroyed) d->info().stamp = doomed;
   shrunk_.erase(std::remove_if(shrunk_.begin(), shrunk_.end(),
                                [doomed](const Cell& c) { return c->info().stamp == doomed; }),
                 shrunk_.end());
+}
 
-  // Phase D: insert. Cells of D not yet destroyed stay valid: only D cells
-  // and cells created in this batch can be in later conflict zones (whose
-  // vertices are new or vertices of D cells: their counts are invalidated).
-  t = NowNs();
-  InvalidateCellCounts(destroyed);
+// Cells of D not yet destroyed stay valid: only D cells and cells created in
+// this batch can be in later conflict zones (whose vertices are new or
+// vertices of D cells: their counts were invalidated before). Returns the
+// inserted points' rays, to be traced.
+std::vector<std::uint32_t> Carver::Impl::InsertCandidates(std::vector<Candidate>* candidates,
+                                                          Cell hint) {
   std::vector<std::uint32_t> new_rays;
   Cell insert_hint = hint;
   for (Candidate& cand : *candidates) {
@@ -507,14 +493,7 @@ void Carver::Impl::InsertBatch(std::vector<Candidate>* candidates) {
     }
     insert_hint = v->cell();
   }
-  ++epoch_;
-  stats_.insert_ns += NowNs() - t;
-
-  // Phase E: retrace the affected rays, trace the new ones.
-  t = NowNs();
-  RetraceAround(affected);
-  TraceRays(new_rays, &stats_.rays_traced);
-  stats_.trace_ns += NowNs() - t;
+  return new_rays;
 }
 
 CarverStats Carver::Impl::Update(const MapUpdate& update) {
@@ -617,9 +596,9 @@ void Carver::RetireAll() { impl_->RetireAll(); }
 std::uint64_t Carver::CountCriticalArtifacts() const { return impl_->CountCriticalArtifacts(); }
 std::string Carver::CheckInvariants() const { return impl_->CheckInvariants(); }
 const std::vector<RemovedPoint>& Carver::RemovedAsMoving() const {
-  return impl_->removed_as_moving();
+  return impl_->RemovedAsMoving();
 }
-const CarverOptions& Carver::options() const { return impl_->options(); }
-CarverStats Carver::totals() const { return impl_->totals(); }
+const CarverOptions& Carver::Options() const { return impl_->Options(); }
+CarverStats Carver::Totals() const { return impl_->Totals(); }
 
 }  // namespace edgecarve

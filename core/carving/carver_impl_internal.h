@@ -17,6 +17,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <iosfwd>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -35,6 +36,31 @@ namespace edgecarve {
 // them (one definition rule; the EDGECARVE_ODR_CHECK build verifies it). The
 // using-declarations below serve the carving .cc files only.
 namespace carving_internal {
+
+// Slot for a new record in a record vector with a free list (cameras,
+// points, rays): a freed slot is reused before the vector grows, so slots stay
+// dense and a record's slot is stable for its lifetime. The record is left as
+// it was: cameras and points are reset by the caller, rays keep their
+// generation and incarnation counters across reuse.
+template <class Record>
+std::uint32_t TakeSlot(std::vector<Record>* records, std::vector<std::uint32_t>* free_slots) {
+  if (!free_slots->empty()) {
+    const std::uint32_t slot = free_slots->back();
+    free_slots->pop_back();
+    return slot;
+  }
+  records->emplace_back();
+  return static_cast<std::uint32_t>(records->size() - 1);
+}
+
+// What the self check (carver_check.cc) expects of one cell, recomputed from
+// every traced ray with the votes spread explicitly as the paper states them.
+struct ExpectedCellCounts {
+  std::int64_t vote = 0;
+  std::uint32_t traversals = 0;
+  std::uint32_t lateral[4] = {0, 0, 0, 0};
+};
+using ExpectedCounts = std::unordered_map<std::uint64_t, ExpectedCellCounts>;  // by cell id
 
 // A cell's ray-list entry: ray slot (32 bits), the walk's entry and exit
 // facet in that cell (3 bits each, +1, 0 = none), ray generation (26 bits).
@@ -126,6 +152,7 @@ using carving_internal::Candidate;
 using carving_internal::Cell;
 using carving_internal::Dt;
 using carving_internal::EntryStepCode;
+using carving_internal::ExpectedCounts;
 using carving_internal::kEntryCodeShift;
 using carving_internal::kEntryGenerationMask;
 using carving_internal::LocalRetrace;
@@ -135,6 +162,7 @@ using carving_internal::PointState;
 using carving_internal::RayRecord;
 using carving_internal::RayState;
 using carving_internal::RayTouch;
+using carving_internal::TakeSlot;
 using carving_internal::Vertex;
 
 class Carver::Impl {
@@ -149,11 +177,21 @@ class Carver::Impl {
   std::uint64_t CountCriticalArtifacts() const;
   std::string CheckInvariants() const;
 
-  const CarverOptions& options() const { return options_; }
-  const std::vector<RemovedPoint>& removed_as_moving() const { return removed_as_moving_; }
-  CarverStats totals() const;
+  const CarverOptions& Options() const { return options_; }
+  const std::vector<RemovedPoint>& RemovedAsMoving() const { return removed_as_moving_; }
+  CarverStats Totals() const;
 
  private:
+  // carver_check.cc: the steps of CheckInvariants; each appends what fails.
+  ExpectedCounts RecomputeRayCounts(std::ostringstream* problems) const;
+  // Returns the boundary facets of O (cell id * 4 + facet) found by the scan.
+  std::unordered_set<std::uint64_t> CheckCells(const ExpectedCounts& expected,
+                                               std::ostringstream* problems) const;
+  void CheckLockRule(std::ostringstream* problems) const;
+  void CheckVertexCaches(std::ostringstream* problems) const;
+  void CheckBoundaryList(const std::unordered_set<std::uint64_t>& boundary,
+                         std::ostringstream* problems) const;
+
   // carver.cc: input, Steiner grid, insertion pipeline.
   void AddCamera(const MapCamera& camera, std::vector<Candidate>* candidates);
   void AddPoint(const MapPoint& point, std::vector<Candidate>* candidates);
@@ -163,6 +201,12 @@ class Carver::Impl {
   Cell UndoInsertion(Vertex v);
   void RefuseForCellCap(const Candidate& candidate);
   void InsertBatch(std::vector<Candidate>* candidates);
+  // The steps of InsertBatch.
+  bool LocateConflictZones(std::vector<Candidate>* candidates, Cell* hint);
+  void ShrinkConflictRegions(const std::vector<Candidate>& candidates);
+  std::vector<Cell> DeferCandidatesInO(std::vector<Candidate>* candidates);
+  void ForgetShrunkCells(const std::vector<Cell>& destroyed);
+  std::vector<std::uint32_t> InsertCandidates(std::vector<Candidate>* candidates, Cell hint);
   void FinishInsertedVertex(Vertex v, const Candidate& candidate);
   void AssignIdsAround(Vertex v, std::uint8_t extra_flags);
   void RejectPoint(std::uint32_t slot);

@@ -23,7 +23,7 @@ struct CarverOptions {
   // when all its vertices are at least this far from it, which keeps the
   // spreading off the cells around the observed point (m; 0 = spread along
   // the whole ray). Matters only without require_traversal; on the KITTI
-  // sample no stop distance kept the surface (docs/CARVING.md, session 6).
+  // sample no stop distance kept the surface (docs/CARVING.md, "Cone stop").
   double cone_stop_m = 0.0;
   // A free cell the single-cell test refuses may join O together with at
   // most this many extra cells of its vertices' stars, chosen so that every
@@ -54,7 +54,7 @@ struct CarverOptions {
   // centimetres to a metre apart and carve nearly the same cells). KITTI
   // sample end to end, 2 against 3: laser rays blocked 32.3 against 31.1 %,
   // worst frame 44 against 43 %, gt -> mesh 0.278 against 0.281 m, and 20 %
-  // less back-end time (docs/CARVING.md, "Free space").
+  // less back-end time (docs/CARVING.md, "Rays per point").
   std::size_t max_rays_per_point = 2;
 
   // Shrinking before insertion: region E = conflict zone D plus this many

@@ -40,7 +40,7 @@ CarveRun Carve(const std::vector<MapUpdate>& updates, bool moving) {
     for (const RemovedPoint& p : carver.RemovedAsMoving()) run.removed.push_back(p.id);
   }
   carver.ExtractLiveMesh(&run.mesh);
-  run.totals = carver.totals();
+  run.totals = carver.Totals();
   return run;
 }
 

@@ -107,7 +107,7 @@ TEST(CarverMoving, PointSeenPastIsRemovedStaticOnesStayInvariantsHold) {
   // The floating point is gone; nothing of the pole or the wall went.
   EXPECT_NE(std::find(removed.begin(), removed.end(), kFloating), removed.end());
   EXPECT_EQ(removed.size(), 1U);
-  EXPECT_EQ(carver.totals().points_removed_moving, 1U);
+  EXPECT_EQ(carver.Totals().points_removed_moving, 1U);
   TriangleMesh live;
   carver.ExtractLiveMesh(&live);
   for (const Eigen::Vector3d& v : live.vertices) {
@@ -133,7 +133,7 @@ TEST(CarverMoving, OffByDefaultAndOptionsChecked) {
   Carver still(off);
   PointId next_id = 100;
   for (int k = 0; k < 8; ++k) still.Update(Scene(k, &next_id));
-  EXPECT_EQ(still.totals().points_removed_moving, 0U);
+  EXPECT_EQ(still.Totals().points_removed_moving, 0U);
 }
 
 }  // namespace
