@@ -25,6 +25,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake" /usr/share/cmake/geographiclib)
 include(EdgecarveTargets)
+include(EdgecarveBackends)
 include(GNUInstallDirs)
 
 find_package(Threads REQUIRED)

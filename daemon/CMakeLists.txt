@@ -6,7 +6,7 @@ edgecarve_add_library(NAME edgecarve_daemon
        protocol.cc server.cc notifier.cc pipeline.cc daemon.cc daemon_report.cc
        live_sources.cc config_reference.cc config_descriptions.cc budget.cc
   PUBLIC_LINK edgecarve_common edgecarve_mesh edgecarve_state edgecarve_frontend edgecarve_carving
-              edgecarve_driver_interface edgecarve_replay edgecarve_v4l2 edgecarve_aravis
+              edgecarve_driver_interface edgecarve_backends
               edgecarve_gnss edgecarve_can edgecarve_fusion yaml-cpp nlohmann_json::nlohmann_json
               PkgConfig::SYSTEMD Threads::Threads)
 target_compile_definitions(edgecarve_daemon PUBLIC EDGECARVE_VERSION="${PROJECT_VERSION}")

@@ -22,6 +22,7 @@ struct ParseContext {
   std::string source;
   bool report = true;  // false while re-parsing to locate a failed Check()
   std::vector<std::string> errors;
+  bool check = true;  // false: the sections' Check() is left to the caller
 
   void Error(const YAML::Mark& mark, const std::string& key_path, const std::string& reason) {
     if (!report) return;
@@ -211,6 +212,22 @@ class ParseVisitor {
         "expected one of " + allowed + (node->IsScalar() ? ", got '" + node->Scalar() + "'" : ""));
   }
 
+  void Choice(const char* key, std::size_t& index, const std::vector<std::string>& names) {
+    const YAML::Node* node = Find(key);
+    if (node == nullptr) return;
+    std::string allowed;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (node->IsScalar() && node->Scalar() == names[i]) {
+        index = i;
+        return;
+      }
+      allowed += (allowed.empty() ? "" : ", ") + names[i];
+    }
+    context_.Error(
+        node->Mark(), prefix_ + key,
+        "expected one of " + allowed + (node->IsScalar() ? ", got '" + node->Scalar() + "'" : ""));
+  }
+
   template <typename S>
   void Section(const char* key, S& sub) {
     const YAML::Node* node = Find(key);
@@ -267,17 +284,7 @@ class ParseVisitor {
 template <typename S>
 constexpr bool kCheckedBySection = true;
 template <>
-constexpr bool kCheckedBySection<V4l2Options> = false;
-template <>
-constexpr bool kCheckedBySection<AravisOptions> = false;
-template <>
-constexpr bool kCheckedBySection<GpsdOptions> = false;
-template <>
-constexpr bool kCheckedBySection<NmeaSerialOptions> = false;
-template <>
-constexpr bool kCheckedBySection<LogFileOptions> = false;
-template <>
-constexpr bool kCheckedBySection<SocketCanOptions> = false;
+constexpr bool kCheckedBySection<BackendOptions> = false;
 template <>
 constexpr bool kCheckedBySection<CanOdometryOptions> = false;
 template <>
@@ -294,7 +301,7 @@ void ParseSection(const YAML::Node& node, const std::string& prefix, S& options,
   ParseVisitor visitor(node, prefix, context);
   VisitOptions(visitor, options);
   visitor.ReportUnknown();
-  if (!context.report || context.errors.size() != errors_before) return;
+  if (!context.report || !context.check || context.errors.size() != errors_before) return;
   if constexpr (kCheckedBySection<S>) LocateFailedCheck(node, prefix, options, visitor, context);
 }
 
@@ -365,6 +372,9 @@ class EmitVisitor {
       if (item == value) out_ << YAML::Key << key << YAML::Value << name;
     }
   }
+  void Choice(const char* key, std::size_t& index, const std::vector<std::string>& names) {
+    out_ << YAML::Key << key << YAML::Value << names.at(index);
+  }
   template <typename S>
   void Section(const char* key, S& sub) {
     out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
@@ -399,6 +409,30 @@ DaemonOptions ParseConfig(const std::string& yaml_text, const std::string& sourc
     throw InputError("", message);
   }
   return options;
+}
+
+void ApplyConfigOverride(DaemonOptions& options, const std::string& dotted_key,
+                         const std::string& value, const std::string& source_name) {
+  std::vector<std::string> path;
+  for (std::size_t start = 0;;) {
+    const std::size_t dot = dotted_key.find('.', start);
+    path.push_back(dotted_key.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  YAML::Node node(value);
+  for (auto it = path.rbegin(); it != path.rend(); ++it) {
+    YAML::Node map(YAML::NodeType::Map);
+    map[*it] = node;
+    node = map;
+  }
+  ParseContext context{source_name, true, {}, false};
+  ParseSection(node, "", options, context);
+  if (!context.errors.empty()) {
+    std::string message;
+    for (const auto& error : context.errors) message += (message.empty() ? "" : "\n") + error;
+    throw InputError("", message);
+  }
 }
 
 DaemonOptions LoadConfigFile(const std::filesystem::path& path) {

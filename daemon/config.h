@@ -22,6 +22,13 @@ DaemonOptions ParseConfig(const std::string& yaml_text, const std::string& sourc
 // Reads and parses a file; throws InputError (unreadable file, bad content).
 DaemonOptions LoadConfigFile(const std::filesystem::path& path);
 
+// Sets one key (dotted path, e.g. "sources.replay.path") from a command
+// line value, parsed as the file's value would be; `source_name` names the
+// option in messages. Throws InputError for an unknown key or a bad value.
+// The options are not checked (the caller checks them once, complete).
+void ApplyConfigOverride(DaemonOptions& options, const std::string& dotted_key,
+                         const std::string& value, const std::string& source_name);
+
 // The complete effective configuration as YAML (every key, defaults
 // included); parsing it back yields the same options.
 std::string EffectiveConfigYaml(const DaemonOptions& options);

@@ -63,7 +63,7 @@ bool Matches(const std::string& pattern, const std::string& path) {
 // The most specific entry for `path`: an exact one before a pattern.
 const ConfigKeyText* FindText(const std::string& path) {
   const ConfigKeyText* found = nullptr;
-  for (const ConfigKeyText& entry : ConfigKeyTexts()) {
+  for (const ConfigKeyText& entry : AllConfigKeyTexts()) {
     if (!Matches(entry.pattern, path)) continue;
     if (path == entry.pattern) return &entry;
     if (found == nullptr) found = &entry;
@@ -108,6 +108,11 @@ class ReferenceVisitor {
     out_.back().choices = std::move(choices);
   }
 
+  void Choice(const char* key, std::size_t& index, const std::vector<std::string>& names) {
+    Add(key, "one of", names.at(index));
+    out_.back().choices = names;
+  }
+
   template <typename S>
   void Section(const char* key, S& sub) {
     const std::string saved = prefix_;
@@ -123,7 +128,7 @@ class ReferenceVisitor {
     ref.type = type;
     ref.default_value = std::move(default_value);
     const ConfigKeyText* text = FindText(ref.path);
-    ref.unit = text != nullptr && *text->unit != '\0' ? text->unit : UnitFromSuffix(key);
+    ref.unit = text != nullptr && !text->unit.empty() ? text->unit : UnitFromSuffix(key);
     if (text != nullptr) ref.description = text->text;
     out_.push_back(std::move(ref));
   }
@@ -147,7 +152,30 @@ std::string SectionOf(const std::string& path) {
   return dot == std::string::npos ? "" : path.substr(0, dot);
 }
 
+template <typename B>
+void AddBackendTexts(const std::string& section, const std::vector<B>& backends,
+                     std::vector<ConfigKeyText>& out) {
+  for (const B& b : backends) {
+    for (const OptionText& t : b.info.texts) {
+      out.push_back({section + b.info.name + "." + t.key, t.unit, t.text});
+    }
+  }
+}
+
 }  // namespace
+
+const std::vector<ConfigKeyText>& AllConfigKeyTexts() {
+  static const std::vector<ConfigKeyText> texts = [] {
+    std::vector<ConfigKeyText> all = ConfigKeyTexts();
+    const BackendRegistry& r = BuiltInBackends();
+    AddBackendTexts("sources.", r.Drives(), all);
+    AddBackendTexts("sources.camera.", r.Cameras(), all);
+    AddBackendTexts("sources.gnss.", r.Gnss(), all);
+    AddBackendTexts("sources.can.", r.Can(), all);
+    return all;
+  }();
+  return texts;
+}
 
 std::vector<ConfigKeyReference> ConfigReference() {
   DaemonOptions defaults;
@@ -160,7 +188,7 @@ std::vector<ConfigKeyReference> ConfigReference() {
 std::vector<std::string> UnusedConfigDescriptions() {
   const std::vector<ConfigKeyReference> keys = ConfigReference();
   std::vector<std::string> unused;
-  for (const ConfigKeyText& entry : ConfigKeyTexts()) {
+  for (const ConfigKeyText& entry : AllConfigKeyTexts()) {
     bool used = false;
     for (const ConfigKeyReference& key : keys) used = used || Matches(entry.pattern, key.path);
     if (!used) unused.emplace_back(entry.pattern);

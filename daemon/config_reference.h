@@ -36,10 +36,14 @@ std::string ConfigReferenceScdoc();
 // One described key pattern: a dotted path whose segments may be "*" (any
 // one segment), its unit ("" = from the key's suffix) and its meaning.
 struct ConfigKeyText {
-  const char* pattern;
-  const char* unit;
-  const char* text;
+  std::string pattern;
+  std::string unit;
+  std::string text;
 };
 const std::vector<ConfigKeyText>& ConfigKeyTexts();  // config_descriptions.cc
+
+// ConfigKeyTexts() and the texts of every registered backend's keys
+// (BackendInfo::texts) under their sections.
+const std::vector<ConfigKeyText>& AllConfigKeyTexts();
 
 }  // namespace edgecarve

@@ -5,8 +5,12 @@
 // logged and validated without further code. Keys are the field names.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <initializer_list>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "core/carving/carver_options.h"
 #include "core/frontend/frontend_options.h"
@@ -21,12 +25,54 @@ inline constexpr EnumNames<ConfigLogLevel> kLogLevelNames = {{"debug", ConfigLog
                                                              {"info", ConfigLogLevel::kInfo},
                                                              {"warning", ConfigLogLevel::kWarning},
                                                              {"error", ConfigLogLevel::kError}};
-inline constexpr EnumNames<ReplayRate> kReplayRateNames = {{"realtime", ReplayRate::kRealtime},
-                                                           {"max", ReplayRate::kMax}};
 inline constexpr EnumNames<DetectorKind> kDetectorNames = {
     {"edge_points", DetectorKind::kEdgePoints},
     {"harris", DetectorKind::kHarris},
     {"fast", DetectorKind::kFast}};
+
+// A backend's options (drivers/registry/backend_registry.h) seen through
+// the schema visitor V: each field goes to V's Field or Choice.
+template <typename V>
+class OptionVisitorFor final : public OptionVisitor {
+ public:
+  explicit OptionVisitorFor(V& v) : v_(v) {}
+  void Field(const char* key, bool& value) override { v_.Field(key, value); }
+  void Field(const char* key, int& value) override { v_.Field(key, value); }
+  void Field(const char* key, std::int64_t& value) override { v_.Field(key, value); }
+  void Field(const char* key, double& value) override { v_.Field(key, value); }
+  void Field(const char* key, std::string& value) override { v_.Field(key, value); }
+  void Choice(const char* key, std::size_t& index, const std::vector<std::string>& names) override {
+    v_.Choice(key, index, names);
+  }
+
+ private:
+  V& v_;
+};
+
+template <typename V>
+void VisitOptions(V& v, BackendOptions& o) {
+  OptionVisitorFor<V> adapter(v);
+  o.Visit(adapter);
+}
+
+// One section per registered backend, named after it.
+template <typename V>
+void VisitBackends(V& v, BackendOptionSet& set) {
+  for (auto& [name, options] : set.Entries()) v.Section(name.c_str(), *options);
+}
+
+// `driver`: "none" or the name of a registered backend of the kind.
+template <typename V, typename B>
+void VisitDriver(V& v, std::string& driver, const std::vector<B>& backends) {
+  std::vector<std::string> names{kNoDriver};
+  std::size_t index = 0;
+  for (const B& b : backends) {
+    if (b.info.name == driver) index = names.size();
+    names.push_back(b.info.name);
+  }
+  v.Choice("driver", index, names);
+  driver = names[index];
+}
 
 template <typename V>
 void VisitOptions(V& v, LogOptions& o) {
@@ -60,16 +106,6 @@ void VisitOptions(V& v, ExtrinsicOptions& o) {
   v.Field("rpy_deg", o.rpy_deg);
 }
 
-template <typename V>
-void VisitOptions(V& v, ReplayOptions& o) {
-  v.Field("path", o.path);
-  v.Enum("rate", o.rate, kReplayRateNames);
-  v.Field("camera_index", o.camera_index);
-  v.Field("write_points", o.write_points);
-  v.Field("time_scale", o.time_scale);
-  v.Field("anchor_realtime_ns", o.anchor_realtime_ns);
-}
-
 inline constexpr EnumNames<ResumeMode> kResumeModeNames = {
     {"auto", ResumeMode::kAuto}, {"always", ResumeMode::kAlways}, {"never", ResumeMode::kNever}};
 
@@ -81,16 +117,6 @@ void VisitOptions(V& v, MapOptions& o) {
   v.Field("min_free_mb", o.min_free_mb);
 }
 
-inline constexpr EnumNames<CameraDriver> kCameraDriverNames = {{"none", CameraDriver::kNone},
-                                                               {"v4l2", CameraDriver::kV4l2},
-                                                               {"aravis", CameraDriver::kAravis}};
-inline constexpr EnumNames<GnssDriver> kGnssDriverNames = {{"none", GnssDriver::kNone},
-                                                           {"gpsd", GnssDriver::kGpsd},
-                                                           {"nmea", GnssDriver::kNmea},
-                                                           {"nmea_log", GnssDriver::kNmeaLog}};
-inline constexpr EnumNames<CanDriver> kCanDriverNames = {{"none", CanDriver::kNone},
-                                                         {"socketcan", CanDriver::kSocketcan},
-                                                         {"candump_log", CanDriver::kCandumpLog}};
 inline constexpr EnumNames<FixQuality> kFixQualityNames = {{"gps", FixQuality::kGps},
                                                            {"dgps", FixQuality::kDgps},
                                                            {"pps", FixQuality::kPps},
@@ -98,74 +124,21 @@ inline constexpr EnumNames<FixQuality> kFixQualityNames = {{"gps", FixQuality::k
                                                            {"rtk_float", FixQuality::kRtkFloat}};
 
 template <typename V>
-void VisitOptions(V& v, V4l2Options& o) {
-  v.Field("device", o.device);
-  v.Field("width", o.width);
-  v.Field("height", o.height);
-  v.Field("frame_rate_hz", o.frame_rate_hz);
-  v.Field("accept_other_size", o.accept_other_size);
-  v.Field("buffer_count", o.buffer_count);
-}
-
-template <typename V>
-void VisitOptions(V& v, AravisOptions& o) {
-  v.Field("camera", o.camera);
-  v.Field("width", o.width);
-  v.Field("height", o.height);
-  v.Field("offset_x", o.offset_x);
-  v.Field("offset_y", o.offset_y);
-  v.Field("frame_rate_hz", o.frame_rate_hz);
-  v.Field("exposure_us", o.exposure_us);
-  v.Field("gain_db", o.gain_db);
-  v.Field("buffer_count", o.buffer_count);
-  v.Field("packet_socket", o.packet_socket);
-  v.Field("socket_buffer_bytes", o.socket_buffer_bytes);
-}
-
-template <typename V>
 void VisitOptions(V& v, LiveCameraOptions& o) {
-  v.Enum("driver", o.driver, kCameraDriverNames);
+  VisitDriver(v, o.driver, BuiltInBackends().Cameras());
   v.Field("fx", o.fx);
   v.Field("fy", o.fy);
   v.Field("cx", o.cx);
   v.Field("cy", o.cy);
-  v.Section("v4l2", o.v4l2);
-  v.Section("aravis", o.aravis);
-}
-
-template <typename V>
-void VisitOptions(V& v, GpsdOptions& o) {
-  v.Field("host", o.host);
-  v.Field("port", o.port);
-  v.Field("unix_socket", o.unix_socket);
-  v.Field("device", o.device);
-}
-
-template <typename V>
-void VisitOptions(V& v, NmeaSerialOptions& o) {
-  v.Field("device", o.device);
-  v.Field("baud", o.baud);
-}
-
-template <typename V>
-void VisitOptions(V& v, LogFileOptions& o) {
-  v.Field("path", o.path);
-  v.Field("interface", o.interface);
+  VisitBackends(v, o.backends);
 }
 
 template <typename V>
 void VisitOptions(V& v, LiveGnssOptions& o) {
-  v.Enum("driver", o.driver, kGnssDriverNames);
+  VisitDriver(v, o.driver, BuiltInBackends().Gnss());
   v.Field("origin", o.origin);
   v.Field("min_speed_for_course_mps", o.min_speed_for_course_mps);
-  v.Section("gpsd", o.gpsd);
-  v.Section("nmea", o.nmea);
-  v.Section("nmea_log", o.nmea_log);
-}
-
-template <typename V>
-void VisitOptions(V& v, SocketCanOptions& o) {
-  v.Field("interface", o.interface);
+  VisitBackends(v, o.backends);
 }
 
 template <typename V>
@@ -196,9 +169,8 @@ void VisitOptions(V& v, CanOdometryOptions& o) {
 
 template <typename V>
 void VisitOptions(V& v, LiveCanOptions& o) {
-  v.Enum("driver", o.driver, kCanDriverNames);
-  v.Section("socketcan", o.socketcan);
-  v.Section("candump_log", o.candump_log);
+  VisitDriver(v, o.driver, BuiltInBackends().Can());
+  VisitBackends(v, o.backends);
   v.Section("odometry", o.odometry);
   v.Field("lenient_dbc", o.lenient_dbc);
 }
@@ -242,7 +214,7 @@ void VisitOptions(V& v, LogReplayOptions& o) {
 
 template <typename V>
 void VisitOptions(V& v, SourceOptions& o) {
-  v.Section("replay", o.replay);
+  VisitBackends(v, o.drives);
   v.Section("camera", o.camera);
   v.Section("gnss", o.gnss);
   v.Section("can", o.can);

@@ -79,10 +79,10 @@ void DaemonImpl::Setup() {
       start = end + 1;
     }
   }
-  // Sources: a replay, else the live camera and GNSS.
-  const ReplayOptions& replay = options_.sources.replay;
-  const bool live = replay.path.empty();
-  const bool lossless = !live && replay.rate == ReplayRate::kMax;
+  // Sources: a recorded drive (replay), else the live camera and GNSS.
+  const DriveBackend* drive = options_.sources.SelectedDrive();
+  const bool live = drive == nullptr;
+  bool lossless = false;
   Rigid3d vehicle_from_camera = ExtrinsicFromOptions(options_.sources.vehicle_from_camera);
   GeoOrigin origin;
   std::string frame_convention = "enu";
@@ -114,27 +114,25 @@ void DaemonImpl::Setup() {
     intrinsics = options_.sources.camera.Intrinsics();
     source_label_ = camera_->Name();
   } else {
-    dataset_ = std::shared_ptr<ReplayDataset>(OpenReplayDataset(replay.path));
-    frames_total_ = dataset_->NumFrames();
-    EC_LOG(kInfo, "replay") << "replaying " << ToString(dataset_->Layout()) << " "
-                            << dataset_->Path().string() << ": " << frames_total_ << " frames, "
-                            << dataset_->VehiclePoses().size() << " poses, rate "
-                            << ReplayRateName(replay.rate);
-    TimestampNs first = frames_total_ > 0 ? dataset_->FrameTime(0) : 0;
-    if (!dataset_->VehiclePoses().empty()) {
-      first = std::min(first, dataset_->VehiclePoses().front().time_ns);
+    DriveSources sources = drive->open(*options_.sources.drives.Find(drive->info.name));
+    frames_total_ = sources.frames_total;
+    EC_LOG(kInfo, drive->info.name.c_str())
+        << "replaying " << sources.description << ", rate " << sources.rate;
+    camera_ = std::move(sources.camera);
+    pose_sources_ = std::move(sources.poses);
+    if (options_.sources.vehicle_from_camera.from_source && sources.vehicle_from_camera) {
+      vehicle_from_camera = *sources.vehicle_from_camera;
     }
-    auto clock = std::make_shared<ReplayClock>(replay.rate, first, replay.time_scale,
-                                               replay.anchor_realtime_ns);
-    camera_ = std::make_unique<ReplayCameraSource>(dataset_, clock);
-    pose_sources_.push_back(std::make_unique<ReplayPoseSource>(dataset_, clock));
-    if (options_.sources.vehicle_from_camera.from_source) {
-      vehicle_from_camera = dataset_->VehicleFromCamera();
-    }
-    origin = dataset_->Origin();
-    frame_convention = dataset_->FrameConvention();
-    intrinsics = dataset_->Intrinsics();
-    source_label_ = dataset_->Path().string();
+    origin = sources.origin;
+    frame_convention = sources.frame_convention;
+    intrinsics = sources.intrinsics;
+    source_label_ = sources.label;
+    drive_label_ = sources.label;
+    drive_rate_ = sources.rate;
+    drive_origin_ = sources.origin;
+    drive_frame_ = sources.frame_convention;
+    lossless = sources.lossless;
+    keep_points_ = sources.keep_points;
     MapInfo wanted;
     wanted.origin = origin;
     wanted.frame = frame_convention;
@@ -169,7 +167,7 @@ void DaemonImpl::Setup() {
   sink_ = std::make_unique<ChunkStoreSink>(chunks_.get());
   auto pipeline = std::make_unique<EdgecarvePipeline>(
       options_.frontend, options_.carving, *intrinsics, sink_.get(), inputs.budget_policy);
-  pipeline->KeepAcceptedPoints(!live && replay.write_points);
+  pipeline->KeepAcceptedPoints(keep_points_);
   pipeline_ = pipeline.get();
   builder_ = std::move(pipeline);
   core_ = std::make_unique<CoreLoop>(options_, std::move(inputs), builder_.get(), chunks_.get());
@@ -302,11 +300,11 @@ void DaemonImpl::Shutdown() {
 }
 
 void DaemonImpl::WriteAcceptedPoints() {
-  if (pipeline_ == nullptr || !options_.sources.replay.write_points || !dataset_) return;
+  if (pipeline_ == nullptr || !keep_points_) return;
   const std::filesystem::path path = std::filesystem::path(options_.state_dir) / "points.ply";
   PlyMetadata metadata;
-  metadata.origin = dataset_->Origin();
-  metadata.frame = dataset_->FrameConvention();
+  metadata.origin = drive_origin_;
+  metadata.frame = drive_frame_;
   metadata.extra_comments.push_back("edgecarve front-end points, vertices only");
   try {
     WriteFileAtomically(path, [&](std::ostream& out) {
@@ -329,7 +327,7 @@ void DaemonImpl::Reload() {
     // Command-line overrides are not in the file; keep them.
     fresh.state_dir = options_.state_dir;
     fresh.server.socket_path = options_.server.socket_path;
-    fresh.sources.replay = options_.sources.replay;
+    fresh.sources.drives = options_.sources.drives;
     options_.log = fresh.log;
     SetLogThreshold(ToLogLevel(options_.log.level));
     DaemonOptions compare = fresh;

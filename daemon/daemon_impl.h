@@ -20,7 +20,6 @@
 #include "daemon/server.h"
 #include "daemon/snapshot_writer.h"
 #include "daemon/source_threads.h"
-#include "drivers/replay/replay_dataset.h"
 
 namespace edgecarve {
 
@@ -57,7 +56,6 @@ class DaemonImpl final : public MapQuery {
   const TimestampNs start_ns_;
   std::atomic<const char*> state_{"starting"};
 
-  std::shared_ptr<ReplayDataset> dataset_;
   std::unique_ptr<LiveSources> live_;  // live runs: views of the sources for the status
   std::unique_ptr<CameraSource> camera_;
   std::vector<std::unique_ptr<PoseSource>> pose_sources_;
@@ -78,7 +76,12 @@ class DaemonImpl final : public MapQuery {
   bool tty_ = false;
   TimestampNs last_progress_ns_ = 0;
   TimestampNs last_status_ns_ = 0;
-  std::uint64_t frames_total_ = 0;  // replay only
+  std::uint64_t frames_total_ = 0;       // recorded drives only
+  std::string drive_label_;              // the recorded drive, "" for live sources
+  std::string drive_rate_ = "realtime";  // its pacing; live sources run in real time
+  bool keep_points_ = false;             // write the accepted points at the end (drives only)
+  GeoOrigin drive_origin_;               // the drive's frame, for those points
+  std::string drive_frame_;
   std::string source_label_;
 };
 

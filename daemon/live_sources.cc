@@ -5,10 +5,8 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
-#include "drivers/aravis/aravis_camera.h"
 #include "drivers/fusion/log_replay.h"
 #include "drivers/gnss/gnss_pose_source.h"
-#include "drivers/v4l2/v4l2_camera.h"
 
 namespace edgecarve {
 namespace {
@@ -18,23 +16,37 @@ GeoOrigin OriginOf(const LiveGnssOptions& gnss) {
   return GeoOrigin{gnss.origin[0], gnss.origin[1], gnss.origin[2], true};
 }
 
-NmeaSerialOptions NmeaLogOptions(const LiveGnssOptions& gnss) {
-  NmeaSerialOptions o = gnss.nmea;  // sentence options (checksums, dates) as for a serial port
-  o.device = gnss.nmea_log.path;
-  return o;
+// The registered backend `driver` names (nullptr for "none"); Check() has
+// already refused names that are not registered.
+template <typename B>
+const B* Selected(const std::string& driver, const std::vector<B>& backends) {
+  for (const B& b : backends) {
+    if (b.info.name == driver) return &b;
+  }
+  return nullptr;
+}
+
+// The names of a kind's backends, for messages.
+template <typename B>
+std::string Names(const std::vector<B>& backends) {
+  std::string names;
+  for (const B& b : backends) names += (names.empty() ? "" : ", ") + b.info.name;
+  return names.empty() ? "none in this build" : names;
 }
 
 // The shift that puts every log record on the daemon clock (LogReplayOptions).
-DurationNs LogShift(const SourceOptions& o) {
+DurationNs LogShift(const SourceOptions& o, const GnssBackend* gnss, const CanBackend* can) {
   TimestampNs log_start = o.log_replay.log_start_ns;
   if (log_start == 0) {
     std::optional<TimestampNs> first;
     auto earliest = [&first](std::optional<TimestampNs> t) {
       if (t && (!first || *t < *first)) first = t;
     };
-    if (o.gnss.driver == GnssDriver::kNmeaLog) earliest(FirstNmeaFixTime(NmeaLogOptions(o.gnss)));
-    if (o.can.driver == CanDriver::kCandumpLog) {
-      earliest(FirstCandumpTime(o.can.candump_log.path, o.can.candump_log.interface));
+    if (gnss != nullptr && gnss->first_record_time) {
+      earliest(gnss->first_record_time(*o.gnss.backends.Find(o.gnss.driver)));
+    }
+    if (can != nullptr && can->first_record_time) {
+      earliest(can->first_record_time(*o.can.backends.Find(o.can.driver)));
     }
     if (!first) return 0;  // empty logs: nothing to shift
     log_start = *first;
@@ -44,61 +56,49 @@ DurationNs LogShift(const SourceOptions& o) {
   return anchor - log_start;
 }
 
-std::unique_ptr<GnssFixStream> MakeGnss(const LiveGnssOptions& gnss, LogReplayTiming timing) {
-  switch (gnss.driver) {
-    case GnssDriver::kGpsd:
-      return std::make_unique<GpsdStream>(gnss.gpsd);
-    case GnssDriver::kNmea:
-      return std::make_unique<NmeaSerialStream>(gnss.nmea);
-    case GnssDriver::kNmeaLog:
-      return std::make_unique<ReplayedNmeaLogStream>(NmeaLogOptions(gnss), timing);
-    case GnssDriver::kNone:
-      break;
-  }
-  return nullptr;
+std::unique_ptr<GnssFixStream> MakeGnss(const LiveGnssOptions& gnss, const GnssBackend* backend,
+                                        LogReplayTiming timing) {
+  if (backend == nullptr) return nullptr;
+  return backend->open(*gnss.backends.Find(gnss.driver), timing);
 }
 
-std::unique_ptr<CanFrameInput> MakeCan(const LiveCanOptions& can, LogReplayTiming timing) {
-  if (can.driver == CanDriver::kSocketcan) {
-    return std::make_unique<CanRawInput>(can.socketcan.interface);
-  }
-  return std::make_unique<ReplayedCandumpInput>(can.candump_log.path, can.candump_log.interface,
-                                                timing);
-}
-
-std::unique_ptr<PoseSource> GnssOnly(const LiveGnssOptions& gnss, LogReplayTiming timing) {
+std::unique_ptr<PoseSource> GnssOnly(const LiveGnssOptions& gnss, const GnssBackend* backend,
+                                     LogReplayTiming timing) {
   GnssPoseOptions pose_options;
   pose_options.origin = OriginOf(gnss);
   pose_options.min_speed_for_course_mps = gnss.min_speed_for_course_mps;
-  return std::make_unique<GnssPoseSource>(MakeGnss(gnss, timing), pose_options);
+  return std::make_unique<GnssPoseSource>(MakeGnss(gnss, backend, timing), pose_options);
 }
 
 }  // namespace
 
 LiveSources OpenLiveSources(const SourceOptions& options) {
+  const BackendRegistry& registry = BuiltInBackends();
   LiveSources live;
   const LiveCameraOptions& camera = options.camera;
-  if (camera.driver == CameraDriver::kV4l2) {
-    live.camera = std::make_unique<V4l2Camera>(camera.v4l2);
-  } else if (camera.driver == CameraDriver::kAravis) {
-    live.camera = std::make_unique<AravisCamera>(camera.aravis);
-  } else {
+  const CameraBackend* camera_backend = Selected(camera.driver, registry.Cameras());
+  if (camera_backend == nullptr) {
     throw InputError("sources",
                      "no camera source: give --replay PATH, sources.replay.path or "
-                     "sources.camera.driver (v4l2 or aravis)");
+                     "sources.camera.driver (" +
+                         Names(registry.Cameras()) + ")");
   }
+  live.camera = camera_backend->open(*camera.backends.Find(camera.driver));
   const LiveGnssOptions& gnss = options.gnss;
   const LiveCanOptions& can = options.can;
-  if (gnss.driver == GnssDriver::kNone && can.driver == CanDriver::kNone) {
-    throw InputError("sources",
-                     "no pose source: set sources.gnss.driver (gpsd, nmea or nmea_log) and/or "
-                     "sources.can.driver (socketcan or candump_log)");
+  const GnssBackend* gnss_backend = Selected(gnss.driver, registry.Gnss());
+  const CanBackend* can_backend = Selected(can.driver, registry.Can());
+  if (gnss_backend == nullptr && can_backend == nullptr) {
+    throw InputError("sources", "no pose source: set sources.gnss.driver (" +
+                                    Names(registry.Gnss()) + ") and/or sources.can.driver (" +
+                                    Names(registry.Can()) + ")");
   }
-  live.log_inputs = gnss.driver == GnssDriver::kNmeaLog || can.driver == CanDriver::kCandumpLog;
+  live.log_inputs = (gnss_backend != nullptr && gnss_backend->first_record_time) ||
+                    (can_backend != nullptr && can_backend->first_record_time);
   LogReplayTiming timing;
   timing.pace = options.log_replay.pace;
   if (live.log_inputs) {
-    timing.shift_ns = LogShift(options);
+    timing.shift_ns = LogShift(options, gnss_backend, can_backend);
     live.log_shift_ns = timing.shift_ns;
     live.log_paced = timing.pace;
     char shift[64];
@@ -107,25 +107,26 @@ LiveSources OpenLiveSources(const SourceOptions& options) {
                              << (timing.pace ? ", paced" : ", unpaced");
   }
 
-  if (can.driver != CanDriver::kNone) {
+  if (can_backend != nullptr) {
     FusedPoseOptions fused;
     fused.fusion = options.fusion;
     fused.fusion.origin = OriginOf(gnss);
     fused.can = can.odometry;
     fused.lenient_dbc = can.lenient_dbc;
     try {
-      auto source =
-          std::make_unique<FusedPoseSource>(MakeGnss(gnss, timing), MakeCan(can, timing), fused);
+      auto source = std::make_unique<FusedPoseSource>(
+          MakeGnss(gnss, gnss_backend, timing),
+          can_backend->open(*can.backends.Find(can.driver), timing), fused);
       live.fused = source.get();
       live.poses = std::move(source);
     } catch (const InputError& e) {
-      if (gnss.driver == GnssDriver::kNone) throw;
+      if (gnss_backend == nullptr) throw;
       live.can_disabled = e.what();
       EC_LOG(kError, "sources") << "CAN odometry disabled: " << e.what()
                                 << "; poses from GNSS alone";
     }
   }
-  if (!live.poses) live.poses = GnssOnly(gnss, timing);
+  if (!live.poses) live.poses = GnssOnly(gnss, gnss_backend, timing);
   live.camera_view = live.camera.get();
   live.poses_view = live.poses.get();
   EC_LOG(kInfo, "sources") << "live camera " << live.camera->Name() << ", poses "
@@ -142,16 +143,7 @@ nlohmann::json LiveSourceDetails(const LiveSources& live) {
                           {"bad_input", c.bad_input.load()},
                           {"device_errors", c.device_errors.load()},
                           {"reconnects", c.reconnects.load()}};
-    if (const auto* v = dynamic_cast<const V4l2Camera*>(live.camera_view)) {
-      cam["dropped_frames"] = v->Stats().dropped_frames.load();
-      cam["error_buffers"] = v->Stats().error_buffers.load();
-      cam["conversion_errors"] = v->Stats().conversion_errors.load();
-    } else if (const auto* a = dynamic_cast<const AravisCamera*>(live.camera_view)) {
-      cam["incomplete_frames"] = a->Stats().incomplete_frames.load();
-      cam["missing_packets"] = a->Stats().missing_packets.load();
-      cam["dropped_frames"] = a->Stats().dropped_frames.load();
-      cam["conversion_errors"] = a->Stats().conversion_errors.load();
-    }
+    for (const auto& [name, value] : live.camera_view->DriverCounters()) cam[name] = value;
     j["camera"] = std::move(cam);
   }
   if (live.poses_view != nullptr) {

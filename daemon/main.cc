@@ -8,6 +8,7 @@
 #include "daemon/config.h"
 #include "daemon/config_reference.h"
 #include "daemon/daemon.h"
+#include "drivers/registry/backend_registry.h"
 
 namespace {
 
@@ -27,6 +28,22 @@ constexpr const char* kUsage =
     "  --resume             continue the state directory's map (default for live sources)\n"
     "  --new-map            start a new map (default for a replay; older maps stay on disk)\n"
     "  --check-config FILE  validate a configuration file and exit (0 = valid)\n";
+
+// The release and the backends of this build, by kind.
+void PrintVersion() {
+  std::printf("edgecarved %s\n", EDGECARVE_VERSION);
+  const edgecarve::BackendRegistry& r = edgecarve::BuiltInBackends();
+  auto print = [](const char* kind, const auto& backends) {
+    std::printf("%s backends:", kind);
+    if (backends.empty()) std::printf(" none");
+    for (const auto& b : backends) std::printf(" %s", b.info.name.c_str());
+    std::printf("\n");
+  };
+  print("drive", r.Drives());
+  print("camera", r.Cameras());
+  print("gnss", r.Gnss());
+  print("can", r.Can());
+}
 
 int Usage(const char* problem) {
   std::fprintf(stderr, "edgecarved: %s\n\n%s", problem, kUsage);
@@ -60,7 +77,7 @@ int main(int argc, char** argv) {
       std::fputs(edgecarve::ConfigReferenceScdoc().c_str(), stdout);
       return 0;
     } else if (arg == "--version") {
-      std::printf("edgecarved %s\n", EDGECARVE_VERSION);
+      PrintVersion();
       return 0;
     } else if (arg == "--once") {
       once = true;
@@ -103,19 +120,26 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;
   }
-  if (!replay.empty()) options.sources.replay.path = replay;
-  if (!state_dir.empty()) options.state_dir = state_dir;
-  if (!socket.empty()) options.server.socket_path = socket;
-  if (rate == "max") {
-    options.sources.replay.rate = edgecarve::ReplayRate::kMax;
-  } else if (rate == "realtime") {
-    options.sources.replay.rate = edgecarve::ReplayRate::kRealtime;
-  } else if (!rate.empty()) {
+  if (!rate.empty() && rate != "max" && rate != "realtime") {
     return Usage("--rate must be max or realtime");
   }
+  // --replay and --rate set keys of the replay backend's section; a build
+  // without it reports them as unknown keys.
+  try {
+    if (!replay.empty()) {
+      edgecarve::ApplyConfigOverride(options, "sources.replay.path", replay, "--replay");
+    }
+    if (!rate.empty())
+      edgecarve::ApplyConfigOverride(options, "sources.replay.rate", rate, "--rate");
+  } catch (const edgecarve::InputError& e) {
+    std::fprintf(stderr, "edgecarved: %s\n", e.what());
+    return 1;
+  }
+  if (!state_dir.empty()) options.state_dir = state_dir;
+  if (!socket.empty()) options.server.socket_path = socket;
   if (resume == "--resume") options.map.resume = edgecarve::ResumeMode::kAlways;
   if (resume == "--new-map") options.map.resume = edgecarve::ResumeMode::kNever;
-  if (once && options.sources.replay.path.empty()) return Usage("--once needs a replay");
+  if (once && options.sources.SelectedDrive() == nullptr) return Usage("--once needs a replay");
   // A replay replaces the live sources entirely.
   if (const std::string reason = options.Check(); !reason.empty()) {
     std::fprintf(stderr, "edgecarved: invalid options: %s\n", reason.c_str());

@@ -1,6 +1,7 @@
 #include "daemon/options.h"
 
 #include <cmath>
+#include <tuple>
 
 namespace edgecarve {
 namespace {
@@ -12,16 +13,6 @@ std::string Prefixed(const char* prefix, const std::string& reason) {
 }
 
 }  // namespace
-
-const char* ReplayRateName(ReplayRate rate) {
-  switch (rate) {
-    case ReplayRate::kRealtime:
-      return "realtime";
-    case ReplayRate::kMax:
-      return "max";
-  }
-  return "unknown";
-}
 
 std::string LogOptions::Check() const {
   if (!(Finite(progress_period_s) && progress_period_s > 0.0)) {
@@ -66,15 +57,6 @@ std::string ExtrinsicOptions::Check() const {
   return {};
 }
 
-std::string ReplayOptions::Check() const {
-  if (camera_index < 0 || camera_index > 3) return "camera_index must be in [0, 3]";
-  if (!(Finite(time_scale) && time_scale >= 0.01 && time_scale <= 1000.0)) {
-    return "time_scale must be in [0.01, 1000]";
-  }
-  if (anchor_realtime_ns < 0) return "anchor_realtime_ns must be >= 0";
-  return {};
-}
-
 std::string MapOptions::Check() const {
   if (!(Finite(tile_m) && tile_m >= 1.0 && tile_m <= 100000.0)) {
     return "tile_m must be in [1, 100000]";
@@ -84,30 +66,46 @@ std::string MapOptions::Check() const {
   return {};
 }
 
+// The registered backend `driver` names, with its options; reason says
+// why there is none ("" for "none").
+template <typename B>
+const B* SelectedBackend(const std::string& driver, const std::vector<B>& backends) {
+  for (const B& b : backends) {
+    if (b.info.name == driver) return &b;
+  }
+  return nullptr;
+}
+
+template <typename B>
+std::string CheckSelected(const std::string& driver, const std::vector<B>& backends,
+                          const BackendOptionSet& options) {
+  if (driver == kNoDriver) return {};
+  if (SelectedBackend(driver, backends) == nullptr) {
+    return "driver '" + driver + "' is not a backend of this build (edgecarved --version)";
+  }
+  return Prefixed((driver + ".").c_str(), options.Find(driver)->Check());
+}
+
 PinholeIntrinsics LiveCameraOptions::Intrinsics() const {
   PinholeIntrinsics k;
   k.fx = fx;
   k.fy = fy;
   k.cx = cx;
   k.cy = cy;
-  const bool v4l2_driver = driver == CameraDriver::kV4l2;
-  k.width = v4l2_driver ? v4l2.width : aravis.width;
-  k.height = v4l2_driver ? v4l2.height : aravis.height;
+  if (const auto* b = SelectedBackend(driver, BuiltInBackends().Cameras())) {
+    std::tie(k.width, k.height) = b->image_size(*backends.Find(driver));
+  }
   return k;
 }
 
 std::string LiveCameraOptions::Check() const {
-  if (driver == CameraDriver::kNone) return {};
-  if (auto r = Intrinsics().Check(); !r.empty()) {
-    return "fx/fy/cx/cy with the driver's width/height: " + r;
+  if (driver == kNoDriver) return {};
+  if (SelectedBackend(driver, BuiltInBackends().Cameras()) != nullptr) {
+    if (auto r = Intrinsics().Check(); !r.empty()) {
+      return "fx/fy/cx/cy with the driver's width/height: " + r;
+    }
   }
-  if (driver == CameraDriver::kV4l2) return Prefixed("v4l2.", v4l2.Check());
-  return Prefixed("aravis.", aravis.Check());
-}
-
-std::string LogFileOptions::Check() const {
-  if (path.empty()) return "path must name the log file";
-  return {};
+  return CheckSelected(driver, BuiltInBackends().Cameras(), backends);
 }
 
 std::string LiveGnssOptions::Check() const {
@@ -119,25 +117,14 @@ std::string LiveGnssOptions::Check() const {
     const GeoOrigin geo{origin[0], origin[1], origin[2], true};
     if (auto r = geo.Check(); !r.empty()) return "origin: " + r;
   }
-  if (driver == GnssDriver::kNone) return {};
+  if (driver == kNoDriver) return {};
   if (origin.size() != 3) return "origin must be [lat_deg, lon_deg, alt_m]";
-  if (driver == GnssDriver::kGpsd) return Prefixed("gpsd.", gpsd.Check());
-  if (driver == GnssDriver::kNmeaLog) return Prefixed("nmea_log.", nmea_log.Check());
-  return Prefixed("nmea.", nmea.Check());
-}
-
-std::string SocketCanOptions::Check() const {
-  if (interface.empty() || interface.size() > 15) return "interface must be 1..15 characters";
-  return {};
+  return CheckSelected(driver, BuiltInBackends().Gnss(), backends);
 }
 
 std::string LiveCanOptions::Check() const {
-  if (driver == CanDriver::kNone) return {};
-  if (driver == CanDriver::kSocketcan) {
-    if (auto r = socketcan.Check(); !r.empty()) return "socketcan." + r;
-  } else if (auto r = candump_log.Check(); !r.empty()) {
-    return "candump_log." + r;
-  }
+  if (driver == kNoDriver) return {};
+  if (auto r = CheckSelected(driver, BuiltInBackends().Can(), backends); !r.empty()) return r;
   std::string reason = odometry.Check();
   if (reason.rfind("can: ", 0) == 0) reason.erase(0, 5);  // the driver's own prefix
   return Prefixed("odometry.", reason);
@@ -149,12 +136,23 @@ std::string LogReplayOptions::Check() const {
   return {};
 }
 
+const DriveBackend* SourceOptions::SelectedDrive() const {
+  for (const DriveBackend& b : BuiltInBackends().Drives()) {
+    if (b.selected(*drives.Find(b.info.name))) return &b;
+  }
+  return nullptr;
+}
+
 std::string SourceOptions::Check() const {
-  if (auto r = replay.Check(); !r.empty()) return "replay." + r;
+  // Every drive's options are checked, selected or not, like the replay
+  // section always was.
+  for (const auto& [name, options] : drives.Entries()) {
+    if (auto r = options->Check(); !r.empty()) return name + "." + r;
+  }
   if (auto r = camera.Check(); !r.empty()) return "camera." + r;
   if (auto r = gnss.Check(); !r.empty()) return "gnss." + r;
   if (auto r = can.Check(); !r.empty()) return "can." + r;
-  if (can.driver != CanDriver::kNone && gnss.origin.size() != 3) {
+  if (can.driver != kNoDriver && gnss.origin.size() != 3) {
     return "gnss.origin must be [lat_deg, lon_deg, alt_m] for CAN poses too";
   }
   if (auto r = fusion.Check(); !r.empty()) return "fusion." + r;

@@ -10,21 +10,11 @@
 
 #include "core/carving/carver_options.h"
 #include "core/frontend/frontend_options.h"
-#include "drivers/aravis/aravis_camera.h"
 #include "drivers/can/can_odometry.h"
 #include "drivers/fusion/fusion_filter.h"
-#include "drivers/gnss/gnss_pose_source.h"
-#include "drivers/gnss/gnss_stream.h"
-#include "drivers/replay/replay_dataset.h"
-#include "drivers/v4l2/v4l2_camera.h"
+#include "drivers/registry/backend_registry.h"
 
 namespace edgecarve {
-
-// ReplayRate (drivers/replay/replay_dataset.h): kRealtime paces frames by
-// their timestamps and frames may drop like a live camera's; kMax runs as
-// fast as the core goes, lossless (the source threads wait instead of
-// dropping).
-const char* ReplayRateName(ReplayRate rate);
 
 enum class ConfigLogLevel { kDebug, kInfo, kWarning, kError };
 
@@ -67,82 +57,43 @@ struct ExtrinsicOptions {
   std::string Check() const;
 };
 
-struct ReplayOptions {
-  std::string path;  // KITTI raw drive, KITTI odometry sequence or generated drive; "" = none
-  ReplayRate rate = ReplayRate::kRealtime;
-  int camera_index = 0;  // image_0X
-  // Write every point the front-end accepted to <state_dir>/points.ply
-  // (binary PLY, world frame, vertices only) when the replay ends. Kept in
-  // memory until then (about 28 bytes a point), so replay only.
-  bool write_points = true;
-  // Live-like replay (rate realtime): sensor seconds per wall second, so a
-  // long drive can be replayed faster than real time with the same pacing.
-  double time_scale = 1.0;
-  // CLOCK_REALTIME instant (ns) at which the drive's first record is due; 0 =
-  // when the replay opens. With a fixed anchor a restarted daemon joins the
-  // drive where it is "now" (records already due are skipped, as a live
-  // camera would not have delivered them), like the live inputs of a vehicle.
-  std::int64_t anchor_realtime_ns = 0;
+// Backend selection: `driver` names a registered backend of the kind
+// (drivers/registry/backend_registry.h) or is "none"; `backends` holds the
+// options of every registered backend of the kind, one section each named
+// after it, and only the selected backend's options are checked.
+inline constexpr const char* kNoDriver = "none";
 
-  std::string Check() const;
-};
-
-// The live camera, used when no replay path is given.
-enum class CameraDriver { kNone, kV4l2, kAravis };
-
+// The live camera, used when no drive (replay) is selected.
 struct LiveCameraOptions {
-  CameraDriver driver = CameraDriver::kNone;
+  std::string driver = kNoDriver;
   // Rectified pinhole intrinsics of the live camera at the delivered size.
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // pixels
-  V4l2Options v4l2;                               // drivers/v4l2/v4l2_camera.h
-  AravisOptions aravis;                           // drivers/aravis/aravis_camera.h
+  BackendOptionSet backends{BuiltInBackends().Cameras()};
 
   PinholeIntrinsics Intrinsics() const;
   std::string Check() const;
 };
 
-// The live GNSS input: fixes from gpsd, an NMEA serial device, or an NMEA
-// log file replayed on the daemon clock (see LogReplayOptions).
-enum class GnssDriver { kNone, kGpsd, kNmea, kNmeaLog };
-
-// A recorded log used as a live input (tests, bench rigs).
-struct LogFileOptions {
-  std::string path;
-  // candump logs: only frames logged on this interface ("" = all of them).
-  std::string interface;
-
-  std::string Check() const;
-};
-
+// The live GNSS input (e.g. gpsd, an NMEA serial device, an NMEA log file
+// replayed on the daemon clock, see LogReplayOptions).
 struct LiveGnssOptions {
-  GnssDriver driver = GnssDriver::kNone;
+  std::string driver = kNoDriver;
   // World anchor [lat_deg, lon_deg, alt_m]; required so that maps of every
   // run share one frame and every snapshot carries its origin. Also the
   // anchor of the fused GNSS + CAN poses.
   std::vector<double> origin;
   double min_speed_for_course_mps = 1.0;  // course over ground is noise when slower, m/s
-  GpsdOptions gpsd;                       // drivers/gnss/gnss_stream.h
-  NmeaSerialOptions nmea;
-  LogFileOptions nmea_log;  // driver nmea_log: sentences of a file (interface unused)
+  BackendOptionSet backends{BuiltInBackends().Gnss()};
 
   std::string Check() const;
 };
 
-// CAN odometry: a SocketCAN interface or a candump log, decoded with a DBC.
-// When set, the poses come from FusedPoseSource (GNSS + CAN through the
-// EKF in drivers/fusion) instead of GNSS alone.
-enum class CanDriver { kNone, kSocketcan, kCandumpLog };
-
-struct SocketCanOptions {
-  std::string interface = "can0";
-
-  std::string Check() const;
-};
-
+// CAN odometry (e.g. a SocketCAN interface or a candump log), decoded with
+// a DBC. When set, the poses come from FusedPoseSource (GNSS + CAN through
+// the EKF in drivers/fusion) instead of GNSS alone.
 struct LiveCanOptions {
-  CanDriver driver = CanDriver::kNone;
-  SocketCanOptions socketcan;
-  LogFileOptions candump_log;   // `candump -l` format
+  std::string driver = kNoDriver;
+  BackendOptionSet backends{BuiltInBackends().Can()};
   CanOdometryOptions odometry;  // dbc_path and the signal mapping (drivers/can/can_odometry.h)
   // Malformed DBC lines are skipped, logged with file:line and counted
   // instead of refusing the file (a mapped signal on such a line still fails).
@@ -166,7 +117,9 @@ struct LogReplayOptions {
 };
 
 struct SourceOptions {
-  ReplayOptions replay;
+  // Recorded drives (the replay backend's section sources.replay); a
+  // selected drive replaces the live sources.
+  BackendOptionSet drives{BuiltInBackends().Drives()};
   LiveCameraOptions camera;
   LiveGnssOptions gnss;
   LiveCanOptions can;
@@ -180,6 +133,8 @@ struct SourceOptions {
   double max_pose_gap_ms = 500.0;  // bracketing poses farther apart do not interpolate, ms
   double read_timeout_ms = 100.0;  // driver Read() timeout (stop latency), milliseconds
 
+  // The first registered drive whose options select it; nullptr = live sources.
+  const DriveBackend* SelectedDrive() const;
   std::string Check() const;
 };
 

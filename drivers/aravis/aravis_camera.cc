@@ -119,6 +119,27 @@ struct AravisCamera::Impl {
   }
 };
 
+void VisitOptions(OptionVisitor& v, AravisOptions& o) {
+  v.Field("camera", o.camera);
+  v.Field("width", o.width);
+  v.Field("height", o.height);
+  v.Field("offset_x", o.offset_x);
+  v.Field("offset_y", o.offset_y);
+  v.Field("frame_rate_hz", o.frame_rate_hz);
+  v.Field("exposure_us", o.exposure_us);
+  v.Field("gain_db", o.gain_db);
+  v.Field("buffer_count", o.buffer_count);
+  v.Field("packet_socket", o.packet_socket);
+  v.Field("socket_buffer_bytes", o.socket_buffer_bytes);
+}
+
+std::vector<std::pair<const char*, std::uint64_t>> AravisCamera::DriverCounters() const {
+  return {{"incomplete_frames", stats_.incomplete_frames.load()},
+          {"missing_packets", stats_.missing_packets.load()},
+          {"dropped_frames", stats_.dropped_frames.load()},
+          {"conversion_errors", stats_.conversion_errors.load()}};
+}
+
 std::string AravisOptions::Check() const {
   std::string name, address;
   SplitCamera(camera, &name, &address);

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/options.h"
 #include "drivers/interface/backoff.h"
 #include "drivers/interface/camera_source.h"
 #include "drivers/pixel/pixel_format.h"
@@ -49,6 +50,9 @@ struct AravisOptions {
   std::string Check() const;
 };
 
+// The configurable fields (preferred_formats and reconnect keep their defaults).
+void VisitOptions(OptionVisitor& v, AravisOptions& o);
+
 struct AravisStats {
   std::atomic<std::uint64_t> incomplete_frames{
       0};                                         // buffers not SUCCESS (missing packets, timeouts)
@@ -70,6 +74,7 @@ class AravisCamera final : public CameraSource {
   ReadStatus Read(Frame* frame, DurationNs timeout_ns) override;
 
   const AravisStats& Stats() const { return stats_; }
+  std::vector<std::pair<const char*, std::uint64_t>> DriverCounters() const override;
   PixelFormat Format() const;
   int Width() const;
   int Height() const;

@@ -4,6 +4,13 @@
 
 namespace edgecarve {
 
+std::string SocketCanOptions::Check() const {
+  if (interface.empty() || interface.size() > 15) return "interface must be 1..15 characters";
+  return {};
+}
+
+void VisitOptions(OptionVisitor& v, SocketCanOptions& o) { v.Field("interface", o.interface); }
+
 CanRawInput::CanRawInput(std::string interface_name, SocketFactory factory)
     : interface_(std::move(interface_name)), factory_(std::move(factory)) {}
 

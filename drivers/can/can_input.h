@@ -6,12 +6,22 @@
 #include <memory>
 #include <string>
 
+#include "core/common/options.h"
 #include "drivers/can/can_frame.h"
 #include "drivers/can/can_socket.h"
 #include "drivers/can/candump_log.h"
 #include "drivers/interface/camera_source.h"
 
 namespace edgecarve {
+
+// The socketcan backend's options.
+struct SocketCanOptions {
+  std::string interface = "can0";
+
+  std::string Check() const;
+};
+
+void VisitOptions(OptionVisitor& v, SocketCanOptions& o);
 
 class CanFrameInput {
  public:

@@ -10,6 +10,16 @@
 #include "core/common/log.h"
 
 namespace edgecarve {
+
+std::string LogFileOptions::Check() const {
+  if (path.empty()) return "path must name the log file";
+  return {};
+}
+
+void VisitOptions(OptionVisitor& v, LogFileOptions& o) {
+  v.Field("path", o.path);
+  v.Field("interface", o.interface);
+}
 namespace {
 
 // Next() of both replayed logs: reads the next record of `inner` without

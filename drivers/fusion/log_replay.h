@@ -20,10 +20,23 @@
 #include <optional>
 #include <string>
 
+#include "core/common/options.h"
 #include "drivers/can/can_input.h"
 #include "drivers/gnss/gnss_stream.h"
 
 namespace edgecarve {
+
+// A recorded log used as a live input (the nmea_log and candump_log
+// backends; tests, bench rigs).
+struct LogFileOptions {
+  std::string path;
+  // candump logs: only frames logged on this interface ("" = all of them).
+  std::string interface;
+
+  std::string Check() const;
+};
+
+void VisitOptions(OptionVisitor& v, LogFileOptions& o);
 
 struct LogReplayTiming {
   DurationNs shift_ns = 0;  // added to every record time

@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "core/common/options.h"
 #include "drivers/gnss/gnss_fix.h"
 #include "drivers/gnss/line_reader.h"
 #include "drivers/gnss/nmea.h"
@@ -83,6 +84,9 @@ struct NmeaSerialOptions {
   std::string Check() const;
 };
 
+// The configurable fields (the sentence options keep their defaults).
+void VisitOptions(OptionVisitor& v, NmeaSerialOptions& o);
+
 class NmeaSerialStream final : public LineFixStream {
  public:
   explicit NmeaSerialStream(const NmeaSerialOptions& options);
@@ -112,6 +116,9 @@ struct GpsdOptions {
 
   std::string Check() const;
 };
+
+// The configurable fields (quality_sigmas keeps its defaults).
+void VisitOptions(OptionVisitor& v, GpsdOptions& o);
 
 class GpsdStream final : public LineFixStream {
  public:

@@ -119,6 +119,13 @@ bool ParseGpsdReport(const std::string& line, const std::string& where, const Nm
   return true;
 }
 
+void VisitOptions(OptionVisitor& v, GpsdOptions& o) {
+  v.Field("host", o.host);
+  v.Field("port", o.port);
+  v.Field("unix_socket", o.unix_socket);
+  v.Field("device", o.device);
+}
+
 std::string GpsdOptions::Check() const {
   if (unix_socket.empty()) {
     in_addr a{};

@@ -38,6 +38,11 @@ speed_t BaudConstant(int baud) {
 
 }  // namespace
 
+void VisitOptions(OptionVisitor& v, NmeaSerialOptions& o) {
+  v.Field("device", o.device);
+  v.Field("baud", o.baud);
+}
+
 std::string NmeaSerialOptions::Check() const {
   if (device.empty()) return "nmea: device is empty";
   if (BaudConstant(baud) == B0) return "nmea: unsupported baud rate " + std::to_string(baud);

@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/common/camera.h"
 #include "core/common/image.h"
@@ -58,6 +60,10 @@ class CameraSource {
   // Rectified pinhole intrinsics when the source knows them (replay files);
   // live cameras take theirs from configuration.
   virtual std::optional<PinholeIntrinsics> Intrinsics() const { return std::nullopt; }
+
+  // The driver's own counters for STATUS and STATS, beyond Counters(), as
+  // name and value; any thread, like Counters().
+  virtual std::vector<std::pair<const char*, std::uint64_t>> DriverCounters() const { return {}; }
 
   const SourceCounters& Counters() const { return counters_; }
 

@@ -64,6 +64,21 @@ std::string FourCcText(std::uint32_t f) {
   return s;
 }
 
+void VisitOptions(OptionVisitor& v, V4l2Options& o) {
+  v.Field("device", o.device);
+  v.Field("width", o.width);
+  v.Field("height", o.height);
+  v.Field("frame_rate_hz", o.frame_rate_hz);
+  v.Field("accept_other_size", o.accept_other_size);
+  v.Field("buffer_count", o.buffer_count);
+}
+
+std::vector<std::pair<const char*, std::uint64_t>> V4l2Camera::DriverCounters() const {
+  return {{"dropped_frames", stats_.dropped_frames.load()},
+          {"error_buffers", stats_.error_buffers.load()},
+          {"conversion_errors", stats_.conversion_errors.load()}};
+}
+
 std::string V4l2Options::Check() const {
   if (device.empty()) return "v4l2: device is empty";
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384) {

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/options.h"
 #include "drivers/interface/backoff.h"
 #include "drivers/interface/camera_source.h"
 #include "drivers/pixel/pixel_format.h"
@@ -45,6 +46,9 @@ struct V4l2Options {
 
   std::string Check() const;
 };
+
+// The configurable fields (preferred_formats and reconnect keep their defaults).
+void VisitOptions(OptionVisitor& v, V4l2Options& o);
 
 struct V4l2Stats {
   std::atomic<std::uint64_t> dropped_frames{0};     // gaps in the buffer sequence numbers
@@ -70,6 +74,7 @@ class V4l2Camera final : public CameraSource {
   int Height() const { return height_; }
   int BufferCount() const { return static_cast<int>(buffers_.size()); }
   const V4l2Stats& Stats() const { return stats_; }
+  std::vector<std::pair<const char*, std::uint64_t>> DriverCounters() const override;
 
  private:
   enum class State { kClosed, kOpen, kConfigured, kStreaming, kLost };

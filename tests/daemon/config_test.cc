@@ -12,10 +12,15 @@
 #include <vector>
 
 #include "core/common/error.h"
+#include "drivers/replay/replay_backend.h"
 #include "tests/common/test_support.h"
 
 namespace edgecarve {
 namespace {
+
+const ReplayOptions& Replay(const DaemonOptions& o) {
+  return o.sources.drives.Get<ReplayOptions>("replay");
+}
 
 // The message of the InputError a config text raises ("" when it parses).
 std::string ErrorOf(const std::string& text) {
@@ -50,8 +55,8 @@ TEST(ConfigTest, ParsesNestedValuesOfEveryKind) {
   EXPECT_FALSE(o.server.enabled);
   EXPECT_DOUBLE_EQ(o.snapshots.period_s, 2.5);
   EXPECT_EQ(o.snapshots.keep, 3);
-  EXPECT_EQ(o.sources.replay.path, "/data/drive");
-  EXPECT_EQ(o.sources.replay.rate, ReplayRate::kMax);
+  EXPECT_EQ(Replay(o).path, "/data/drive");
+  EXPECT_EQ(Replay(o).rate, ReplayRate::kMax);
   EXPECT_EQ(o.sources.vehicle_from_camera.translation_m, (std::vector<double>{1, 2, 3}));
   EXPECT_EQ(o.frontend.detector, DetectorKind::kHarris);
   EXPECT_EQ(o.frontend.edge_points.chain_step_px, 7);
@@ -157,8 +162,8 @@ TEST(ConfigTest, EffectiveConfigRoundTrips) {
   DaemonOptions o;
   o.server.max_clients = 77;
   o.snapshots.period_s = 0.25;
-  o.sources.replay.path = "/a b/c";
-  o.sources.replay.rate = ReplayRate::kMax;
+  o.sources.drives.Get<ReplayOptions>("replay").path = "/a b/c";
+  o.sources.drives.Get<ReplayOptions>("replay").rate = ReplayRate::kMax;
   o.sources.vehicle_from_camera.rpy_deg = {1.5, -2, 3};
   o.frontend.klt.epsilon_px = 0.02;
   o.frontend.detector = DetectorKind::kFast;
@@ -166,7 +171,7 @@ TEST(ConfigTest, EffectiveConfigRoundTrips) {
   const DaemonOptions back = ParseConfig(text, "effective");
   EXPECT_EQ(EffectiveConfigYaml(back), text);
   EXPECT_EQ(back.server.max_clients, 77);
-  EXPECT_EQ(back.sources.replay.path, "/a b/c");
+  EXPECT_EQ(Replay(back).path, "/a b/c");
   EXPECT_DOUBLE_EQ(back.frontend.klt.epsilon_px, 0.02);
   EXPECT_EQ(back.frontend.detector, DetectorKind::kFast);
   EXPECT_NE(text.find("max_clients: 77"), std::string::npos);
@@ -345,6 +350,7 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
   const std::string carving = root + "core/carving/carver_options.h";
   const std::string daemon = root + "daemon/options.h";
   const std::string can = root + "drivers/can/can_odometry.h";
+  const std::string logs = root + "drivers/fusion/log_replay.h";
   const std::string gnss = root + "drivers/gnss/gnss_stream.h";
   struct Section {
     std::string header;
@@ -352,6 +358,14 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
     std::string path;
     // Members that deliberately have no key, each with the reason.
     std::vector<std::string> not_configurable;
+    // Keys that are sections of registered backends, not members.
+    std::vector<std::string> backend_keys = {};
+  };
+  const BackendRegistry& registry = BuiltInBackends();
+  auto names = [](const auto& backends) {
+    std::vector<std::string> out;
+    for (const auto& b : backends) out.push_back(b.info.name);
+    return out;
   };
   std::vector<Section> sections = {
       {daemon, "DaemonOptions", "", {}},
@@ -359,28 +373,11 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
       {daemon, "ServerOptions", "server", {}},
       {daemon, "SnapshotOptions", "snapshots", {}},
       {daemon, "MapOptions", "map", {}},
-      {daemon, "SourceOptions", "sources", {}},
-      {daemon, "ReplayOptions", "sources.replay", {}},
-      {daemon, "LiveCameraOptions", "sources.camera", {}},
-      // The formats the driver negotiates and its reconnect back-off keep the
-      // driver defaults (docs/DRIVERS.md).
-      {root + "drivers/v4l2/v4l2_camera.h",
-       "V4l2Options",
-       "sources.camera.v4l2",
-       {"preferred_formats", "reconnect"}},
-      {root + "drivers/aravis/aravis_camera.h",
-       "AravisOptions",
-       "sources.camera.aravis",
-       {"preferred_formats", "reconnect"}},
-      {daemon, "LiveGnssOptions", "sources.gnss", {}},
-      // The NMEA sentence options (checksums, dates, sigma by fix quality)
-      // keep the driver defaults.
-      {gnss, "GpsdOptions", "sources.gnss.gpsd", {"quality_sigmas"}},
-      {gnss, "NmeaSerialOptions", "sources.gnss.nmea", {"nmea"}},
-      {daemon, "LogFileOptions", "sources.gnss.nmea_log", {}},
-      {daemon, "LiveCanOptions", "sources.can", {}},
-      {daemon, "SocketCanOptions", "sources.can.socketcan", {}},
-      {daemon, "LogFileOptions", "sources.can.candump_log", {}},
+      // `drives` and `backends` are one section per registered backend.
+      {daemon, "SourceOptions", "sources", {"drives"}, names(registry.Drives())},
+      {daemon, "LiveCameraOptions", "sources.camera", {"backends"}, names(registry.Cameras())},
+      {daemon, "LiveGnssOptions", "sources.gnss", {"backends"}, names(registry.Gnss())},
+      {daemon, "LiveCanOptions", "sources.can", {"backends"}, names(registry.Can())},
       {can, "CanOdometryOptions", "sources.can.odometry", {}},
       // The anchor is sources.gnss.origin, shared with the GNSS-only poses.
       {root + "drivers/fusion/fusion_filter.h", "FusionOptions", "sources.fusion", {"origin"}},
@@ -395,6 +392,35 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
       {frontend, "TrackFilterOptions", "frontend.filters", {}},
       {frontend, "EstimationOptions", "frontend.estimation", {}},
       {carving, "CarverOptions", "carving", {}}};
+  // The backends of this build, each in its section. The formats a camera
+  // negotiates and its reconnect back-off, and the NMEA sentence options
+  // (checksums, dates, sigma by fix quality) keep the driver defaults.
+  const std::vector<std::pair<bool, Section>> backend_sections = {
+      {registry.FindDrive("replay") != nullptr,
+       {root + "drivers/replay/replay_backend.h", "ReplayOptions", "sources.replay", {}}},
+      {registry.FindCamera("v4l2") != nullptr,
+       {root + "drivers/v4l2/v4l2_camera.h",
+        "V4l2Options",
+        "sources.camera.v4l2",
+        {"preferred_formats", "reconnect"}}},
+      {registry.FindCamera("aravis") != nullptr,
+       {root + "drivers/aravis/aravis_camera.h",
+        "AravisOptions",
+        "sources.camera.aravis",
+        {"preferred_formats", "reconnect"}}},
+      {registry.FindGnss("gpsd") != nullptr,
+       {gnss, "GpsdOptions", "sources.gnss.gpsd", {"quality_sigmas"}}},
+      {registry.FindGnss("nmea") != nullptr,
+       {gnss, "NmeaSerialOptions", "sources.gnss.nmea", {"nmea"}}},
+      {registry.FindGnss("nmea_log") != nullptr,
+       {logs, "LogFileOptions", "sources.gnss.nmea_log", {}}},
+      {registry.FindCan("socketcan") != nullptr,
+       {root + "drivers/can/can_input.h", "SocketCanOptions", "sources.can.socketcan", {}}},
+      {registry.FindCan("candump_log") != nullptr,
+       {logs, "LogFileOptions", "sources.can.candump_log", {}}}};
+  for (const auto& [built, section] : backend_sections) {
+    if (built) sections.push_back(section);
+  }
   for (const char* signal : {"vehicle_speed", "wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl",
                              "wheel_speed_rr", "yaw_rate", "ins_latitude", "ins_longitude",
                              "ins_altitude", "ins_roll", "ins_pitch", "ins_yaw"}) {
@@ -409,6 +435,7 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
       EXPECT_NE(it, members.end()) << section.name << "::" << skipped << " no longer exists";
       if (it != members.end()) members.erase(it);
     }
+    members.insert(members.end(), section.backend_keys.begin(), section.backend_keys.end());
     std::vector<std::string> keys = SectionKeys(section.path);
     std::sort(members.begin(), members.end());
     std::sort(keys.begin(), keys.end());
@@ -468,17 +495,24 @@ TEST(ConfigTest, MemberParserCountsEveryDeclarator) {
 namespace edgecarve {
 namespace {
 
+// Skips unless this build has every named backend.
+#define REQUIRE_BACKENDS(condition) \
+  if (!(condition)) GTEST_SKIP() << "a backend of this test is not built: " #condition
+
 TEST(ConfigTest, LiveSourcesParseAndValidate) {
+  const BackendRegistry& r = BuiltInBackends();
+  REQUIRE_BACKENDS(r.FindCamera("aravis") && r.FindCamera("v4l2") && r.FindGnss("nmea") &&
+                   r.FindGnss("gpsd"));
   const DaemonOptions o = ParseConfig(
       "sources:\n"
       "  camera: {driver: aravis, fx: 700, fy: 700, cx: 320, cy: 240,\n"
       "           aravis: {camera: 127.0.0.1, width: 640, height: 480}}\n"
       "  gnss: {driver: nmea, origin: [45, 9, 100], nmea: {device: /dev/ttyUSB0, baud: 9600}}\n",
       "live.yaml");
-  EXPECT_EQ(o.sources.camera.driver, CameraDriver::kAravis);
+  EXPECT_EQ(o.sources.camera.driver, "aravis");
   EXPECT_EQ(o.sources.camera.Intrinsics().width, 640);
-  EXPECT_EQ(o.sources.gnss.driver, GnssDriver::kNmea);
-  EXPECT_EQ(o.sources.gnss.nmea.baud, 9600);
+  EXPECT_EQ(o.sources.gnss.driver, "nmea");
+  EXPECT_EQ(o.sources.gnss.backends.Get<NmeaSerialOptions>("nmea").baud, 9600);
   // A live camera without intrinsics, and GNSS without an origin, are rejected.
   const std::string no_k = ErrorOf("sources:\n  camera:\n    driver: v4l2\n");
   EXPECT_NE(no_k.find("sources.camera"), std::string::npos) << no_k;
@@ -494,6 +528,9 @@ namespace edgecarve {
 namespace {
 
 TEST(ConfigTest, CanOdometryFusionAndLogReplayParse) {
+  const BackendRegistry& r = BuiltInBackends();
+  REQUIRE_BACKENDS(r.FindCamera("v4l2") && r.FindGnss("nmea_log") && r.FindCan("candump_log") &&
+                   r.FindCan("socketcan"));
   const DaemonOptions o = ParseConfig(
       "sources:\n"
       "  camera: {driver: v4l2, fx: 500, fy: 500, cx: 320, cy: 240}\n"
@@ -508,10 +545,10 @@ TEST(ConfigTest, CanOdometryFusionAndLogReplayParse) {
       "  fusion: {output_rate_hz: 50, antenna_in_vehicle: [0.5, 0, 1.5], min_quality: dgps}\n"
       "  log_replay: {pace: false, log_start_ns: 5, anchor_realtime_ns: 7}\n",
       "live.yaml");
-  EXPECT_EQ(o.sources.gnss.driver, GnssDriver::kNmeaLog);
-  EXPECT_EQ(o.sources.gnss.nmea_log.path, "/tmp/d.nmea");
-  EXPECT_EQ(o.sources.can.driver, CanDriver::kCandumpLog);
-  EXPECT_EQ(o.sources.can.candump_log.interface, "can0");
+  EXPECT_EQ(o.sources.gnss.driver, "nmea_log");
+  EXPECT_EQ(o.sources.gnss.backends.Get<LogFileOptions>("nmea_log").path, "/tmp/d.nmea");
+  EXPECT_EQ(o.sources.can.driver, "candump_log");
+  EXPECT_EQ(o.sources.can.backends.Get<LogFileOptions>("candump_log").interface, "can0");
   EXPECT_EQ(o.sources.can.odometry.yaw_rate.signal, "YawRate");
   EXPECT_DOUBLE_EQ(o.sources.can.odometry.yaw_rate.scale, 0.5);
   EXPECT_TRUE(o.sources.can.lenient_dbc);

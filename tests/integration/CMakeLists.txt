@@ -10,16 +10,20 @@ edgecarve_add_test(NAME integration/daemon_notify SRCS notify_test.cc
 add_dependencies(test_integration_daemon_replay edgecarved edgecarvectl edgecarve-sim)
 add_dependencies(test_integration_daemon_notify edgecarved edgecarve-sim)
 
-# Live sources end to end: GigE (Aravis fake camera, private network
-# namespace) and V4L2 (LD_PRELOAD shim) with CAN + NMEA logs of the same drive.
-edgecarve_add_test(NAME integration/live_sources SRCS live_sources_test.cc live_drive_fixture.cc
-  LINK edgecarve_integration_support edgecarve_mesh edgecarve_replay edgecarve_can edgecarve_gnss
-       PkgConfig::ARAVIS opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json
-  LABELS integration gige TIMEOUT 600)
-target_compile_definitions(test_integration_live_sources PRIVATE
-  EDGECARVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  FAKE_V4L2_SHIM_PATH="$<TARGET_FILE:fake_v4l2_shim>")
-add_dependencies(test_integration_live_sources edgecarved edgecarvectl edgecarve-sim fake_v4l2_shim)
+# Live sources end to end: needs every backend it drives.
+if(EDGECARVE_WITH_ARAVIS AND EDGECARVE_WITH_V4L2 AND EDGECARVE_WITH_NMEA_LOG AND
+   EDGECARVE_WITH_CANDUMP_LOG)
+  # Live sources end to end: GigE (Aravis fake camera, private network
+  # namespace) and V4L2 (LD_PRELOAD shim) with CAN + NMEA logs of the same drive.
+  edgecarve_add_test(NAME integration/live_sources SRCS live_sources_test.cc live_drive_fixture.cc
+    LINK edgecarve_integration_support edgecarve_mesh edgecarve_replay edgecarve_can edgecarve_gnss
+         PkgConfig::ARAVIS opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json
+    LABELS integration gige TIMEOUT 600)
+  target_compile_definitions(test_integration_live_sources PRIVATE
+    EDGECARVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FAKE_V4L2_SHIM_PATH="$<TARGET_FILE:fake_v4l2_shim>")
+  add_dependencies(test_integration_live_sources edgecarved edgecarvectl edgecarve-sim fake_v4l2_shim)
+endif()
 
 # Plain replay of the KITTI sample end to end (skips without it).
 edgecarve_add_test(NAME integration/kitti_accuracy SRCS kitti_accuracy_test.cc
