@@ -4,23 +4,25 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/common/options.h"
+
 namespace edgecarve {
 
-std::string BudgetPolicyOptions::Check() const {
+void BudgetPolicyOptions::Check() const {
   if (!(std::isfinite(period_smoothing) && period_smoothing > 0.0 && period_smoothing <= 1.0)) {
-    return "period_smoothing must be in (0, 1]";
+    throw BadOption("period_smoothing", period_smoothing, "must be in (0, 1]");
   }
   if (!(std::isfinite(frontend_share_step) && frontend_share_step >= 0.0)) {
-    return "frontend_share_step must be >= 0";
+    throw BadOption("frontend_share_step", frontend_share_step, "must be >= 0");
   }
   if (!(std::isfinite(frontend_share_min) && frontend_share_min > 0.0 &&
         frontend_share_min <= 1.0)) {
-    return "frontend_share_min must be in (0, 1]";
+    throw BadOption("frontend_share_min", frontend_share_min, "must be in (0, 1]");
   }
-  if (keyframe_queue_base < 1) return "keyframe_queue_base must be >= 1";
-  if (lossless_queue < 1) return "lossless_queue must be >= 1";
-  if (mesh_refresh_ns <= 0) return "mesh_refresh_ns must be > 0";
-  return {};
+  if (keyframe_queue_base < 1)
+    throw BadOption("keyframe_queue_base", keyframe_queue_base, "must be >= 1");
+  if (lossless_queue < 1) throw BadOption("lossless_queue", lossless_queue, "must be >= 1");
+  if (mesh_refresh_ns <= 0) throw BadOption("mesh_refresh_ns", mesh_refresh_ns, "must be > 0");
 }
 
 DurationNs FrontendBudgetNs(const BudgetPolicyOptions& policy, DurationNs budget_ns, int level) {
@@ -37,8 +39,8 @@ std::size_t MaxWaitingUpdates(const BudgetPolicyOptions& policy, DurationNs budg
 
 BudgetController::BudgetController(const BudgetOptions& options, const BudgetPolicyOptions& policy)
     : options_(options), policy_(policy) {
-  if (auto e = options_.Check(); !e.empty()) throw std::invalid_argument("budget: " + e);
-  if (auto e = policy_.Check(); !e.empty()) throw std::invalid_argument("budget policy: " + e);
+  options_.Check();
+  policy_.Check();
 }
 
 DurationNs BudgetController::BeginFrame(TimestampNs frame_time_ns, bool lossless) {

@@ -43,7 +43,7 @@ struct BudgetPolicyOptions {
   // (nanoseconds, > 0); otherwise after every update.
   DurationNs mesh_refresh_ns = 1'000'000'000;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // The front-end's part of a frame budget at a degradation level; 0 when
@@ -57,7 +57,7 @@ std::size_t MaxWaitingUpdates(const BudgetPolicyOptions& policy, DurationNs budg
 // The degradation state machine of the core thread.
 class BudgetController {
  public:
-  // Throws std::invalid_argument when either Check() fails.
+  // Throws OptionError when either Check() fails.
   BudgetController(const BudgetOptions& options, const BudgetPolicyOptions& policy);
 
   // Before processing a frame that has a pose: updates the period estimate

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "daemon/config_schema.h"
 
 namespace edgecarve {
@@ -20,12 +21,12 @@ namespace {
 
 struct ParseContext {
   std::string source;
-  bool report = true;  // false while re-parsing to locate a failed Check()
   std::vector<std::string> errors;
-  bool check = true;  // false: the sections' Check() is left to the caller
+  // Where each key of the file is, by dotted path, to place the error of a
+  // failed Check() (OptionError::field) without parsing again.
+  std::map<std::string, YAML::Mark> marks;
 
   void Error(const YAML::Mark& mark, const std::string& key_path, const std::string& reason) {
-    if (!report) return;
     std::string where = source;
     if (mark.line >= 0) {
       where += ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
@@ -257,9 +258,6 @@ class ParseVisitor {
     }
   }
 
-  const std::vector<std::string>& KeysInFileOrder() const { return order_; }
-  YAML::Mark KeyMark(const std::string& key) const { return entries_.at(key).key.Mark(); }
-
  private:
   struct Entry {
     YAML::Node key;
@@ -269,7 +267,9 @@ class ParseVisitor {
   const YAML::Node* Find(const char* key) {
     known_.emplace_back(key);
     auto it = entries_.find(key);
-    return it == entries_.end() ? nullptr : &it->second.value;
+    if (it == entries_.end()) return nullptr;
+    context_.marks[prefix_ + key] = it->second.key.Mark();
+    return &it->second.value;
   }
 
   std::string prefix_;
@@ -279,57 +279,28 @@ class ParseVisitor {
   std::vector<std::string> known_;
 };
 
-// Driver option sections are validated by their parent (only the selected
-// driver's options must be valid), not on their own.
-template <typename S>
-constexpr bool kCheckedBySection = true;
-template <>
-constexpr bool kCheckedBySection<BackendOptions> = false;
-template <>
-constexpr bool kCheckedBySection<CanOdometryOptions> = false;
-template <>
-constexpr bool kCheckedBySection<CanSignalMapping> = false;
-
-template <typename S>
-void LocateFailedCheck(const YAML::Node& node, const std::string& prefix, const S& options,
-                       const ParseVisitor& visitor, ParseContext& context);
-
 template <typename S>
 void ParseSection(const YAML::Node& node, const std::string& prefix, S& options,
                   ParseContext& context) {
-  const std::size_t errors_before = context.errors.size();
   ParseVisitor visitor(node, prefix, context);
   VisitOptions(visitor, options);
   visitor.ReportUnknown();
-  if (!context.report || !context.check || context.errors.size() != errors_before) return;
-  if constexpr (kCheckedBySection<S>) LocateFailedCheck(node, prefix, options, visitor, context);
 }
 
-template <typename S>
-void LocateFailedCheck(const YAML::Node& node, const std::string& prefix, const S& options,
-                       const ParseVisitor& visitor, ParseContext& context) {
-  const std::string reason = options.Check();
-  if (reason.empty()) return;
-  // Find the key that causes it: the first one whose removal changes the
-  // verdict, trying first the key the reason starts with (for cross-field
-  // rules, the one the rule is about). Falls back to the section itself.
-  std::vector<std::string> keys = visitor.KeysInFileOrder();
-  std::stable_partition(keys.begin(), keys.end(), [&](const std::string& key) {
-    return reason.rfind(key + " ", 0) == 0 || reason.rfind(key + ".", 0) == 0;
-  });
-  for (const auto& key : keys) {
-    YAML::Node without = YAML::Clone(node);
-    without.remove(key);
-    S fresh{};
-    ParseContext silent{context.source, false, {}};
-    ParseSection(without, prefix, fresh, silent);
-    if (fresh.Check() != reason) {
-      context.Error(visitor.KeyMark(key), prefix + key, reason);
-      return;
+// Reports a failed Check() at the key it names, or at the nearest enclosing
+// section the file has (a rule can fail on a default the file leaves out).
+void ReportOptionError(const OptionError& e, const YAML::Node& root, ParseContext& context) {
+  std::string path = e.field();
+  YAML::Mark mark = root.Mark();
+  while (!path.empty()) {
+    if (auto it = context.marks.find(path); it != context.marks.end()) {
+      mark = it->second;
+      break;
     }
+    const std::size_t dot = path.rfind('.');
+    path = dot == std::string::npos ? "" : path.substr(0, dot);
   }
-  const std::string section = prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1);
-  context.Error(node.Mark(), section, reason);
+  context.Error(mark, e.field(), e.rule() + ", got " + e.value());
 }
 
 std::string FormatNumber(double value) {
@@ -397,11 +368,19 @@ DaemonOptions ParseConfig(const std::string& yaml_text, const std::string& sourc
   }
   DaemonOptions options;
   if (root.IsNull()) return options;  // an empty file means all defaults
-  ParseContext context{source_name, true, {}};
+  ParseContext context{source_name, {}, {}};
   if (!root.IsMap()) {
     context.Error(root.Mark(), "", "the configuration must be a mapping of sections");
   } else {
     ParseSection(root, "", options, context);
+  }
+  // The options are checked once, complete; the error names its field.
+  if (context.errors.empty()) {
+    try {
+      options.Check();
+    } catch (const OptionError& e) {
+      ReportOptionError(e, root, context);
+    }
   }
   if (!context.errors.empty()) {
     std::string message;
@@ -426,7 +405,7 @@ void ApplyConfigOverride(DaemonOptions& options, const std::string& dotted_key,
     map[*it] = node;
     node = map;
   }
-  ParseContext context{source_name, true, {}, false};
+  ParseContext context{source_name, {}, {}};
   ParseSection(node, "", options, context);
   if (!context.errors.empty()) {
     std::string message;

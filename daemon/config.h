@@ -4,8 +4,9 @@
 // budget, debug, frontend). Keys omitted keep their defaults. Anything else is
 // an error: unknown or misspelt keys (with a suggestion), values of the wrong
 // type, and values a module's Check() rejects, each reported as
-// "file:line:column: section.key: reason". All problems of a file are
-// reported together.
+// "file:line:column: section.key: reason". All problems of parsing are
+// reported together; then the options are checked once and the first
+// failed rule is reported at the key its OptionError names.
 #pragma once
 
 #include <filesystem>

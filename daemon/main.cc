@@ -5,6 +5,7 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/common/options.h"
 #include "daemon/config.h"
 #include "daemon/config_reference.h"
 #include "daemon/daemon.h"
@@ -103,9 +104,8 @@ int main(int argc, char** argv) {
   }
   if (!check.empty()) {
     try {
-      const DaemonOptions options = edgecarve::LoadConfigFile(check);
-      const std::string reason = options.Check();
-      if (!reason.empty()) throw edgecarve::InputError(check, reason);
+      // LoadConfigFile checks the options and names the key of a failure.
+      edgecarve::LoadConfigFile(check);
       std::printf("%s: valid\n", check.c_str());
       return 0;
     } catch (const edgecarve::InputError& e) {
@@ -141,8 +141,10 @@ int main(int argc, char** argv) {
   if (resume == "--new-map") options.map.resume = edgecarve::ResumeMode::kNever;
   if (once && options.sources.SelectedDrive() == nullptr) return Usage("--once needs a replay");
   // A replay replaces the live sources entirely.
-  if (const std::string reason = options.Check(); !reason.empty()) {
-    std::fprintf(stderr, "edgecarved: invalid options: %s\n", reason.c_str());
+  try {
+    options.Check();
+  } catch (const edgecarve::OptionError& e) {
+    std::fprintf(stderr, "edgecarved: invalid options: %s\n", e.what());
     return 1;
   }
   edgecarve::DaemonRunOptions run;

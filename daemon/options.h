@@ -22,7 +22,7 @@ struct LogOptions {
   ConfigLogLevel level = ConfigLogLevel::kInfo;
   double progress_period_s = 5.0;  // periodic progress line when stderr is not a TTY, seconds
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct ServerOptions {
@@ -34,7 +34,7 @@ struct ServerOptions {
   std::int64_t max_output_bytes = 64LL << 20;  // queued reply bytes per client before disconnect
   std::int64_t max_mesh_bytes = 48LL << 20;    // largest PLY a ?MESH reply carries, bytes
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct SnapshotOptions {
@@ -45,7 +45,7 @@ struct SnapshotOptions {
   // ?MESH queries (their staleness bound), seconds.
   double view_period_s = 0.5;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // Rigid transform given as translation + roll/pitch/yaw (R = Rz Ry Rx).
@@ -54,7 +54,7 @@ struct ExtrinsicOptions {
   std::vector<double> translation_m{0.0, 0.0, 0.0};  // vehicle_from_camera translation, metres
   std::vector<double> rpy_deg{0.0, 0.0, 0.0};        // roll, pitch, yaw, degrees
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // Backend selection: `driver` names a registered backend of the kind
@@ -71,7 +71,7 @@ struct LiveCameraOptions {
   BackendOptionSet backends{BuiltInBackends().Cameras()};
 
   PinholeIntrinsics Intrinsics() const;
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // The live GNSS input (e.g. gpsd, an NMEA serial device, an NMEA log file
@@ -85,7 +85,7 @@ struct LiveGnssOptions {
   double min_speed_for_course_mps = 1.0;  // course over ground is noise when slower, m/s
   BackendOptionSet backends{BuiltInBackends().Gnss()};
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // CAN odometry (e.g. a SocketCAN interface or a candump log), decoded with
@@ -99,7 +99,7 @@ struct LiveCanOptions {
   // instead of refusing the file (a mapped signal on such a line still fails).
   bool lenient_dbc = true;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // Log inputs (nmea_log, candump_log) on the daemon clock: every record time
@@ -113,7 +113,7 @@ struct LogReplayOptions {
   // CLOCK_REALTIME instant of log_start_ns; 0 = when the daemon opens its sources, ns.
   std::int64_t anchor_realtime_ns = 0;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct SourceOptions {
@@ -135,7 +135,7 @@ struct SourceOptions {
 
   // The first registered drive whose options select it; nullptr = live sources.
   const DriveBackend* SelectedDrive() const;
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct BudgetOptions {
@@ -148,7 +148,7 @@ struct BudgetOptions {
   int recover_after = 10;
   int max_level = 4;  // deepest degradation step (see docs/DAEMON.md)
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // Test hooks, off by default; documented in docs/DAEMON.md.
@@ -157,7 +157,7 @@ struct DebugOptions {
   // so that tests can watch the systemd watchdog pings stop.
   std::int64_t stall_core_after_frames = 0;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // Whether a start continues the map of the state directory.
@@ -178,7 +178,7 @@ struct MapOptions {
   // space than this, MiB.
   std::int64_t min_free_mb = 64;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct DaemonOptions {
@@ -193,7 +193,7 @@ struct DaemonOptions {
   FrontendOptions frontend;
   CarverOptions carving;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 }  // namespace edgecarve

@@ -86,8 +86,7 @@ std::uint64_t InMemorySurfaceSink::triangle_count() const {
 
 Carver::Impl::Impl(const CarverOptions& options, RetiredSurfaceSink* sink)
     : options_(options), sink_(sink) {
-  const std::string problem = options_.Check();
-  if (!problem.empty()) throw InputError("CarverOptions", problem);
+  options_.Check();
   w1_ = VoteUnits(options_.w1);
   w2_ = options_.inverse_cone_enabled ? VoteUnits(options_.w2) : 0;
   w3_ = options_.inverse_cone_enabled ? VoteUnits(options_.w3) : 0;

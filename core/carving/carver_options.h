@@ -95,7 +95,7 @@ struct CarverOptions {
   bool HasBody() const { return !body_box_m.empty(); }
 
   // Empty when valid, else the reason.
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 }  // namespace edgecarve

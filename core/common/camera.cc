@@ -2,15 +2,17 @@
 
 #include <cmath>
 
+#include "core/common/options.h"
+
 namespace edgecarve {
 
-std::string PinholeIntrinsics::Check() const {
-  if (!(std::isfinite(fx) && std::isfinite(fy) && fx > 0.0 && fy > 0.0)) {
-    return "focal lengths must be finite and positive";
-  }
-  if (!(std::isfinite(cx) && std::isfinite(cy))) return "principal point must be finite";
-  if (width <= 0 || height <= 0) return "image size must be positive";
-  return {};
+void PinholeIntrinsics::Check() const {
+  if (!Positive(fx)) throw BadOption("fx", fx, "focal length must be finite and positive");
+  if (!Positive(fy)) throw BadOption("fy", fy, "focal length must be finite and positive");
+  if (!Finite(cx)) throw BadOption("cx", cx, "principal point must be finite");
+  if (!Finite(cy)) throw BadOption("cy", cy, "principal point must be finite");
+  if (width <= 0) throw BadOption("width", width, "image size must be positive");
+  if (height <= 0) throw BadOption("height", height, "image size must be positive");
 }
 
 Eigen::Matrix3d PinholeIntrinsics::K() const {

@@ -21,7 +21,7 @@ struct PinholeIntrinsics {
   int height = 0;   // image height, pixels
 
   // Empty string when valid, else the reason.
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 
   Eigen::Matrix3d K() const;
   // Projects a point in the camera frame; nullopt when z <= 0.

@@ -2,18 +2,19 @@
 
 #include <cmath>
 
+#include "core/common/options.h"
+
 namespace edgecarve {
 
-std::string GeoOrigin::Check() const {
-  if (!valid) return {};
+void GeoOrigin::Check() const {
+  if (!valid) return;
   if (!(std::isfinite(latitude_deg) && std::abs(latitude_deg) <= 90.0)) {
-    return "latitude must be within [-90, 90] degrees";
+    throw BadOption("latitude_deg", latitude_deg, "must be within [-90, 90] degrees");
   }
   if (!(std::isfinite(longitude_deg) && std::abs(longitude_deg) <= 180.0)) {
-    return "longitude must be within [-180, 180] degrees";
+    throw BadOption("longitude_deg", longitude_deg, "must be within [-180, 180] degrees");
   }
-  if (!std::isfinite(altitude_m)) return "altitude must be finite";
-  return {};
+  if (!std::isfinite(altitude_m)) throw BadOption("altitude_m", altitude_m, "must be finite");
 }
 
 }  // namespace edgecarve

@@ -13,7 +13,7 @@ struct GeoOrigin {
   double altitude_m = 0.0;  // ellipsoidal height
   bool valid = false;       // false for sources without a geodetic frame
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 }  // namespace edgecarve

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "core/frontend/frontend_impl.h"
 
 namespace edgecarve {
@@ -72,12 +73,8 @@ StageClock StageClock::Now() {
 
 EdgePointFrontend::EdgePointFrontend(const FrontendOptions& options,
                                      const PinholeIntrinsics& intrinsics) {
-  if (const std::string reason = options.Check(); !reason.empty()) {
-    throw std::invalid_argument("FrontendOptions: " + reason);
-  }
-  if (const std::string reason = intrinsics.Check(); !reason.empty()) {
-    throw std::invalid_argument("PinholeIntrinsics: " + reason);
-  }
+  options.Check();
+  CheckSection("intrinsics", intrinsics);
   impl_ = std::make_unique<Impl>(options, intrinsics);
 }
 

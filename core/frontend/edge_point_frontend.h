@@ -106,7 +106,7 @@ struct FrontendResult {
 
 class EdgePointFrontend {
  public:
-  // Throws std::invalid_argument when options or intrinsics fail Check().
+  // Throws OptionError when options or intrinsics fail Check().
   EdgePointFrontend(const FrontendOptions& options, const PinholeIntrinsics& intrinsics);
   ~EdgePointFrontend();
   EdgePointFrontend(const EdgePointFrontend&) = delete;

@@ -28,7 +28,7 @@ struct EdgePointOptions {
   int chain_step_px = 10;        // T_edges: keep every n-th pixel along each chain, pixels
   int min_chain_length_px = 10;  // chains shorter than this are ignored (noise), pixels
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct CornerOptions {
@@ -39,7 +39,7 @@ struct CornerOptions {
   double harris_k = 0.04;               // Harris: free parameter of the score
   int fast_threshold = 25;              // FAST: intensity difference, grey levels
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct KltOptions {
@@ -70,7 +70,7 @@ struct KltOptions {
   // KLT is poorly held) counts this many times less; 1 = isotropic. >= 1.
   double forward_backward_along_edge_factor = 3.0;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct TrackFilterOptions {
@@ -99,7 +99,7 @@ struct TrackFilterOptions {
   double min_track_spacing_px = 3.0;  // no new point this close to an active track, pixels
   double border_px = 2.0;             // matches closer than this to the border are lost
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct EstimationOptions {
@@ -131,7 +131,7 @@ struct EstimationOptions {
   // the surface, instead of in depth. false: the paper's plain pixel cost.
   bool weighted_refinement = false;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct FrontendOptions {
@@ -148,7 +148,7 @@ struct FrontendOptions {
   // budget policy caps tracks (the rest is kept for extraction/estimation).
   double budget_tracking_share = 0.7;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 }  // namespace edgecarve

@@ -11,6 +11,7 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/common/options.h"
 
 namespace edgecarve {
 namespace {
@@ -140,24 +141,33 @@ std::vector<std::pair<const char*, std::uint64_t>> AravisCamera::DriverCounters(
           {"conversion_errors", stats_.conversion_errors.load()}};
 }
 
-std::string AravisOptions::Check() const {
+void AravisOptions::Check() const {
   std::string name, address;
   SplitCamera(camera, &name, &address);
   in_addr a{};
   if (camera.empty() || inet_pton(AF_INET, address.c_str(), &a) != 1) {
-    return "aravis: camera must be an IPv4 address or name@address (a bare name would need "
-           "broadcast discovery): '" +
-           camera + "'";
+    throw BadOption("camera", camera,
+                    "must be an IPv4 address or name@address (a bare name would need broadcast "
+                    "discovery)");
   }
-  if (width < 0 || height < 0 || offset_x < 0 || offset_y < 0) return "aravis: negative region";
-  if (preferred_formats.empty()) return "aravis: preferred_formats is empty";
+  const std::pair<const char*, int> region[] = {
+      {"width", width}, {"height", height}, {"offset_x", offset_x}, {"offset_y", offset_y}};
+  for (const auto& [field, v] : region) {
+    if (v < 0) throw BadOption(field, v, "must be >= 0");
+  }
+  if (preferred_formats.empty()) throw OptionError("preferred_formats", "[]", "must not be empty");
   for (PixelFormat f : preferred_formats) {
-    if (f == PixelFormat::kMjpeg) return "aravis: mjpeg is not a GigE Vision pixel format";
+    if (f == PixelFormat::kMjpeg) {
+      throw OptionError("preferred_formats", "mjpeg", "must be GigE Vision pixel formats");
+    }
   }
-  if (!(frame_rate_hz >= 0) || !(exposure_us >= 0)) return "aravis: negative rate or exposure";
-  if (buffer_count < 2 || buffer_count > 256) return "aravis: buffer_count must be in 2..256";
-  if (socket_buffer_bytes < 0) return "aravis: socket_buffer_bytes must be >= 0";
-  return reconnect.Check();
+  if (!(frame_rate_hz >= 0)) throw BadOption("frame_rate_hz", frame_rate_hz, "must be >= 0");
+  if (!(exposure_us >= 0)) throw BadOption("exposure_us", exposure_us, "must be >= 0");
+  if (buffer_count < 2 || buffer_count > 256)
+    throw BadOption("buffer_count", buffer_count, "must be in 2..256");
+  if (socket_buffer_bytes < 0)
+    throw BadOption("socket_buffer_bytes", socket_buffer_bytes, "must be >= 0");
+  CheckSection("reconnect", reconnect);
 }
 
 AravisCamera::AravisCamera(const AravisOptions& options)
@@ -174,7 +184,7 @@ int AravisCamera::Height() const { return impl_->height; }
 
 std::string AravisCamera::Open() {
   if (impl_->camera != nullptr) return Name() + ": Open() called twice";
-  if (const std::string e = options_.Check(); !e.empty()) return e;
+  if (const std::string e = CheckMessage(options_); !e.empty()) return e;
   std::string name, address, err;
   SplitCamera(options_.camera, &name, &address);
   const std::string local = LocalAddressFor(address, &err);

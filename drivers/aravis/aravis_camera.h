@@ -47,7 +47,7 @@ struct AravisOptions {
   int socket_buffer_bytes = 0;
   BackoffOptions reconnect;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // The configurable fields (preferred_formats and reconnect keep their defaults).

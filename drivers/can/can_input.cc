@@ -1,12 +1,13 @@
 #include "drivers/can/can_input.h"
 
 #include "core/common/error.h"
+#include "core/common/options.h"
 
 namespace edgecarve {
 
-std::string SocketCanOptions::Check() const {
-  if (interface.empty() || interface.size() > 15) return "interface must be 1..15 characters";
-  return {};
+void SocketCanOptions::Check() const {
+  if (interface.empty() || interface.size() > 15)
+    throw BadOption("interface", interface, "must be 1..15 characters");
 }
 
 void VisitOptions(OptionVisitor& v, SocketCanOptions& o) { v.Field("interface", o.interface); }

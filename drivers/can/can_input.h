@@ -18,7 +18,7 @@ namespace edgecarve {
 struct SocketCanOptions {
   std::string interface = "can0";
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 void VisitOptions(OptionVisitor& v, SocketCanOptions& o);

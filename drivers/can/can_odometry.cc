@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/common/options.h"
 
 namespace edgecarve {
 namespace {
@@ -46,31 +48,42 @@ std::optional<double> UnitScale(const std::string& unit_in, const std::string& k
   return std::nullopt;
 }
 
-std::string CanOdometryOptions::Check() const {
-  if (dbc_path.empty()) return "can: dbc_path is empty";
-  const CanSignalMapping* all[] = {
-      &vehicle_speed, &wheel_speed_fl, &wheel_speed_fr, &wheel_speed_rl, &wheel_speed_rr, &yaw_rate,
-      &ins_latitude,  &ins_longitude,  &ins_altitude,   &ins_roll,       &ins_pitch,      &ins_yaw};
-  for (const auto* m : all) {
-    if (m->Mapped() && m->message.empty()) return "can: signal " + m->signal + " has no message";
-    if (!std::isfinite(m->scale)) return "can: scale of " + m->signal + " is not finite";
+void CanOdometryOptions::Check() const {
+  if (dbc_path.empty()) throw BadOption("dbc_path", dbc_path, "must name the DBC file");
+  const std::pair<const char*, const CanSignalMapping*> all[] = {
+      {"vehicle_speed", &vehicle_speed},   {"wheel_speed_fl", &wheel_speed_fl},
+      {"wheel_speed_fr", &wheel_speed_fr}, {"wheel_speed_rl", &wheel_speed_rl},
+      {"wheel_speed_rr", &wheel_speed_rr}, {"yaw_rate", &yaw_rate},
+      {"ins_latitude", &ins_latitude},     {"ins_longitude", &ins_longitude},
+      {"ins_altitude", &ins_altitude},     {"ins_roll", &ins_roll},
+      {"ins_pitch", &ins_pitch},           {"ins_yaw", &ins_yaw}};
+  for (const auto& [name, m] : all) {
+    if (m->Mapped() && m->message.empty()) {
+      throw BadOption(std::string(name) + ".message", m->message,
+                      "must name the message of signal " + m->signal);
+    }
+    if (!std::isfinite(m->scale)) {
+      throw BadOption(std::string(name) + ".scale", m->scale, "must be finite");
+    }
   }
   const bool wheels = wheel_speed_fl.Mapped() || wheel_speed_fr.Mapped() ||
                       wheel_speed_rl.Mapped() || wheel_speed_rr.Mapped();
   const bool ins = ins_latitude.Mapped() || ins_longitude.Mapped();
   if (!vehicle_speed.Mapped() && !wheels && !ins) {
-    return "can: map vehicle_speed, wheel speeds or an INS solution";
+    throw BadOption("vehicle_speed.signal", vehicle_speed.signal,
+                    "must be mapped, or wheel speeds, or an INS solution");
   }
   if (ins_latitude.Mapped() != ins_longitude.Mapped()) {
-    return "can: ins_latitude and ins_longitude must be mapped together";
+    throw BadOption("ins_longitude.signal", ins_longitude.signal,
+                    "must be mapped together with ins_latitude");
   }
-  if (ins_max_field_age_ns <= 0) return "can: ins_max_field_age_ns must be > 0";
-  return {};
+  if (ins_max_field_age_ns <= 0)
+    throw BadOption("ins_max_field_age_ns", ins_max_field_age_ns, "must be > 0");
 }
 
 CanOdometryDecoder::CanOdometryDecoder(DbcDatabase db, const CanOdometryOptions& options)
     : db_(std::move(db)), options_(options) {
-  if (const std::string err = options.Check(); !err.empty()) throw InputError(db_.Path(), err);
+  options.Check();
   Bind(options.vehicle_speed, Quantity::kSpeed);
   if (!options.vehicle_speed.Mapped()) {
     const CanSignalMapping* wheels[] = {&options.wheel_speed_fl, &options.wheel_speed_fr,

@@ -43,7 +43,7 @@ struct CanOdometryOptions {
   // this old, ns.
   std::int64_t ins_max_field_age_ns = 50'000'000;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct OdometryMeasurement {

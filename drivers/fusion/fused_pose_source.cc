@@ -6,15 +6,14 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/common/options.h"
 
 namespace edgecarve {
 
-std::string FusedPoseOptions::Check(bool has_can) const {
-  if (std::string e = fusion.Check(); !e.empty()) return e;
-  if (has_can) {
-    if (std::string e = can.Check(); !e.empty()) return e;
-  }
-  return backoff.Check();
+void FusedPoseOptions::Check(bool has_can) const {
+  CheckSection("fusion", fusion);
+  if (has_can) CheckSection("can", can);
+  CheckSection("backoff", backoff);
 }
 
 FusedPoseSource::FusedPoseSource(std::unique_ptr<GnssFixStream> gnss,
@@ -22,8 +21,7 @@ FusedPoseSource::FusedPoseSource(std::unique_ptr<GnssFixStream> gnss,
                                  const FusedPoseOptions& options)
     : gnss_(std::move(gnss)), can_(std::move(can)), options_(options), filter_(options.fusion) {
   if (!gnss_ && !can_) throw InputError("fusion", "needs a GNSS stream, a CAN input or both");
-  if (const std::string e = options.Check(can_ != nullptr); !e.empty())
-    throw InputError("fusion", e);
+  options.Check(can_ != nullptr);
   if (can_) {
     decoder_.emplace(
         DbcDatabase::Load(options.can.dbc_path, options.lenient_dbc ? &dbc_errors_ : nullptr),

@@ -36,7 +36,7 @@ struct FusedPoseOptions {
   // the mapping still fails if it names a skipped signal.
   bool lenient_dbc = false;
 
-  std::string Check(bool has_can) const;
+  void Check(bool has_can) const;  // throws OptionError
 };
 
 // Copies of the inputs' counters, refreshed by the owning thread at every

@@ -1,8 +1,11 @@
 #include "drivers/fusion/fusion_filter.h"
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "core/common/log.h"
+#include "core/common/options.h"
 #include "core/common/pose.h"
 
 namespace edgecarve {
@@ -13,8 +16,6 @@ constexpr double kStaleOdometryWalkMps = 2.0;  // position walk once odometry is
 constexpr double kMinInitDistanceM = 5.0;      // fixes this far apart give the first heading
 constexpr DurationNs kMaxInitSpanNs = 5 * kNanosPerSecond;
 constexpr DurationNs kInsAttitudeMaxAgeNs = kNanosPerSecond;
-
-bool Finite(double v) { return std::isfinite(v); }
 
 // Kalman update with the Joseph form, which keeps P symmetric and positive
 // over thousands of steps.
@@ -31,42 +32,54 @@ void KalmanUpdate(Eigen::Matrix<double, 5, 1>* x, Eigen::Matrix<double, 5, 5>* p
 
 }  // namespace
 
-std::string FusionOptions::Check() const {
+void FusionOptions::Check() const {
   if (!(output_rate_hz >= 50.0 && output_rate_hz <= 1000.0)) {
-    return "fusion: output_rate_hz must be in 50..1000";
+    throw BadOption("output_rate_hz", output_rate_hz, "must be in 50..1000");
   }
   if (reorder_window_ns < 0 || reorder_window_ns > 2 * kNanosPerSecond) {
-    return "fusion: reorder_window_ns must be in 0..2 s";
+    throw BadOption("reorder_window_ns", reorder_window_ns, "must be in 0..2 s");
   }
-  if (max_dead_reckoning_ns <= 0) return "fusion: max_dead_reckoning_ns must be > 0";
-  if (max_odometry_age_ns <= 0) return "fusion: max_odometry_age_ns must be > 0";
+  if (max_dead_reckoning_ns <= 0)
+    throw BadOption("max_dead_reckoning_ns", max_dead_reckoning_ns, "must be > 0");
+  if (max_odometry_age_ns <= 0)
+    throw BadOption("max_odometry_age_ns", max_odometry_age_ns, "must be > 0");
   if (origin.valid) {
-    if (const std::string e = origin.Check(); !e.empty()) return "fusion: origin: " + e;
+    CheckSection("origin", origin);
   }
-  if (!antenna_in_vehicle.allFinite()) return "fusion: antenna_in_vehicle must be finite";
-  const double positive[] = {speed_noise_mps,
-                             yaw_rate_noise_radps,
-                             odometry_rate_hz,
-                             position_walk_m_per_sqrt_s,
-                             gyro_bias_walk_radps_per_sqrt_s,
-                             speed_scale_walk_per_sqrt_s,
-                             initial_gyro_bias_sigma_radps,
-                             initial_speed_scale_sigma,
-                             course_noise_rad,
-                             heading_noise_rad,
-                             ins_position_sigma_m,
-                             vertical_sigma_factor,
-                             grade_walk_per_sqrt_m,
-                             max_speed_mps,
-                             max_yaw_rate_radps,
-                             gate_chi2};
-  for (double v : positive) {
-    if (!(v > 0) || !Finite(v)) return "fusion: noise, rate and limit settings must be > 0";
+  if (!antenna_in_vehicle.allFinite()) {
+    throw BadOption(
+        "antenna_in_vehicle",
+        std::vector<double>{antenna_in_vehicle.x(), antenna_in_vehicle.y(), antenna_in_vehicle.z()},
+        "must be finite");
   }
-  if (!(min_speed_for_course_mps >= 0)) return "fusion: min_speed_for_course_mps must be >= 0";
-  if (!(gate_min_m >= 0)) return "fusion: gate_min_m must be >= 0";
-  if (max_consecutive_rejections < 1) return "fusion: max_consecutive_rejections must be >= 1";
-  return {};
+  // Noise, rate and limit settings, each checked on its own so that the
+  // error names the field.
+  const std::pair<const char*, double> positive[] = {
+      {"speed_noise_mps", speed_noise_mps},
+      {"yaw_rate_noise_radps", yaw_rate_noise_radps},
+      {"odometry_rate_hz", odometry_rate_hz},
+      {"position_walk_m_per_sqrt_s", position_walk_m_per_sqrt_s},
+      {"gyro_bias_walk_radps_per_sqrt_s", gyro_bias_walk_radps_per_sqrt_s},
+      {"speed_scale_walk_per_sqrt_s", speed_scale_walk_per_sqrt_s},
+      {"initial_gyro_bias_sigma_radps", initial_gyro_bias_sigma_radps},
+      {"initial_speed_scale_sigma", initial_speed_scale_sigma},
+      {"course_noise_rad", course_noise_rad},
+      {"heading_noise_rad", heading_noise_rad},
+      {"ins_position_sigma_m", ins_position_sigma_m},
+      {"vertical_sigma_factor", vertical_sigma_factor},
+      {"grade_walk_per_sqrt_m", grade_walk_per_sqrt_m},
+      {"max_speed_mps", max_speed_mps},
+      {"max_yaw_rate_radps", max_yaw_rate_radps},
+      {"gate_chi2", gate_chi2},
+  };
+  for (const auto& [name, v] : positive) {
+    if (!Positive(v)) throw BadOption(name, v, "must be > 0");
+  }
+  if (!(min_speed_for_course_mps >= 0))
+    throw BadOption("min_speed_for_course_mps", min_speed_for_course_mps, "must be >= 0");
+  if (!(gate_min_m >= 0)) throw BadOption("gate_min_m", gate_min_m, "must be >= 0");
+  if (max_consecutive_rejections < 1)
+    throw BadOption("max_consecutive_rejections", max_consecutive_rejections, "must be >= 1");
 }
 
 FusionFilter::FusionFilter(const FusionOptions& options)

@@ -67,7 +67,7 @@ struct FusionOptions {
   double gate_min_m = 0.5;  // never gate tighter than this distance
   int max_consecutive_rejections = 5;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct FusionCounters {

@@ -8,12 +8,12 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/common/options.h"
 
 namespace edgecarve {
 
-std::string LogFileOptions::Check() const {
-  if (path.empty()) return "path must name the log file";
-  return {};
+void LogFileOptions::Check() const {
+  if (path.empty()) throw BadOption("path", path, "must name the log file");
 }
 
 void VisitOptions(OptionVisitor& v, LogFileOptions& o) {

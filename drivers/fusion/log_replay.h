@@ -33,7 +33,7 @@ struct LogFileOptions {
   // candump logs: only frames logged on this interface ("" = all of them).
   std::string interface;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 void VisitOptions(OptionVisitor& v, LogFileOptions& o);

@@ -4,15 +4,17 @@
 #include <thread>
 
 #include "core/common/log.h"
+#include "core/common/options.h"
 
 namespace edgecarve {
 
-std::string GnssPoseOptions::Check() const {
+void GnssPoseOptions::Check() const {
   if (origin.valid) {
-    if (const std::string e = origin.Check(); !e.empty()) return "gnss: origin: " + e;
+    CheckSection("origin", origin);
   }
-  if (!(min_speed_for_course_mps >= 0)) return "gnss: min_speed_for_course_mps must be >= 0";
-  return backoff.Check();
+  if (!(min_speed_for_course_mps >= 0))
+    throw BadOption("min_speed_for_course_mps", min_speed_for_course_mps, "must be >= 0");
+  CheckSection("backoff", backoff);
 }
 
 GnssPoseSource::GnssPoseSource(std::unique_ptr<GnssFixStream> stream,
@@ -23,7 +25,7 @@ GnssPoseSource::GnssPoseSource(std::unique_ptr<GnssFixStream> stream,
       backoff_(options.backoff) {}
 
 std::string GnssPoseSource::Start() {
-  if (const std::string e = options_.Check(); !e.empty()) return e;
+  if (const std::string e = CheckMessage(options_); !e.empty()) return e;
   const std::string err = stream_->Open();
   if (!err.empty()) {
     ++counters_.device_errors;

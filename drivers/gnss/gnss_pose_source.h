@@ -24,7 +24,7 @@ struct GnssPoseOptions {
   double min_speed_for_course_mps = 1.0;      // course over ground is noise when slower
   BackoffOptions backoff;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 class GnssPoseSource final : public PoseSource {

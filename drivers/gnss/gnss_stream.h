@@ -81,7 +81,7 @@ struct NmeaSerialOptions {
   int baud = 115200;   // 4800..921600; ignored for non-tty devices
   NmeaOptions nmea;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // The configurable fields (the sentence options keep their defaults).
@@ -114,7 +114,7 @@ struct GpsdOptions {
   // Horizontal sigma when TPV carries no "eph", by mapped fix quality, m.
   NmeaOptions quality_sigmas;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // The configurable fields (quality_sigmas keeps its defaults).

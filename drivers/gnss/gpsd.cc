@@ -12,6 +12,7 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/common/options.h"
 #include "drivers/gnss/gnss_stream.h"
 
 namespace edgecarve {
@@ -126,16 +127,16 @@ void VisitOptions(OptionVisitor& v, GpsdOptions& o) {
   v.Field("device", o.device);
 }
 
-std::string GpsdOptions::Check() const {
+void GpsdOptions::Check() const {
   if (unix_socket.empty()) {
     in_addr a{};
     if (inet_pton(AF_INET, host.c_str(), &a) != 1)
-      return "gpsd: host must be a numeric IPv4 address";
-    if (port <= 0 || port > 65535) return "gpsd: port outside 1..65535";
+      throw BadOption("host", host, "must be a numeric IPv4 address");
+    if (port <= 0 || port > 65535) throw BadOption("port", port, "must be in 1..65535");
   } else if (unix_socket.size() >= sizeof(sockaddr_un{}.sun_path)) {
-    return "gpsd: unix_socket path too long";
+    throw BadOption("unix_socket", unix_socket, "must be shorter than sun_path");
   }
-  return quality_sigmas.Check();
+  CheckSection("quality_sigmas", quality_sigmas);
 }
 
 GpsdStream::GpsdStream(const GpsdOptions& options) : LineFixStream(64 * 1024), options_(options) {}

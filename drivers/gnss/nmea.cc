@@ -6,6 +6,7 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/common/options.h"
 
 namespace edgecarve {
 namespace {
@@ -177,14 +178,15 @@ NmeaSentence SplitNmea(std::string_view line, const std::string& where, bool req
   return s;
 }
 
-std::string NmeaOptions::Check() const {
-  if (max_velocity_age_ns <= 0) return "nmea: max_velocity_age_ns must be > 0";
+void NmeaOptions::Check() const {
+  if (max_velocity_age_ns <= 0)
+    throw BadOption("max_velocity_age_ns", max_velocity_age_ns, "must be > 0");
   for (int q = 1; q <= 6; ++q) {
     if (q != 3 && !(sigma_by_quality_m[q] > 0)) {
-      return "nmea: sigma_by_quality_m[" + std::to_string(q) + "] must be > 0";
+      throw BadOption("sigma_by_quality_m[" + std::to_string(q) + "]", sigma_by_quality_m[q],
+                      "must be > 0");
     }
   }
-  return {};
 }
 
 void NmeaFixAssembler::LogBad(const std::string& message) {

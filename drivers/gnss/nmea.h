@@ -43,7 +43,7 @@ struct NmeaOptions {
   // (index = quality 0..8), multiplied by max(1, HDOP) for quality 1 and 2.
   double sigma_by_quality_m[9] = {-1, 2.5, 0.8, 2.5, 0.02, 0.3, 5.0, -1, 0.02};
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct NmeaCounters {

@@ -6,6 +6,7 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/common/options.h"
 #include "drivers/gnss/gnss_stream.h"
 
 namespace edgecarve {
@@ -43,10 +44,12 @@ void VisitOptions(OptionVisitor& v, NmeaSerialOptions& o) {
   v.Field("baud", o.baud);
 }
 
-std::string NmeaSerialOptions::Check() const {
-  if (device.empty()) return "nmea: device is empty";
-  if (BaudConstant(baud) == B0) return "nmea: unsupported baud rate " + std::to_string(baud);
-  return nmea.Check();
+void NmeaSerialOptions::Check() const {
+  if (device.empty()) throw BadOption("device", device, "must name the serial device");
+  if (BaudConstant(baud) == B0) {
+    throw BadOption("baud", baud, "must be a supported baud rate (4800 to 921600)");
+  }
+  CheckSection("nmea", nmea);
 }
 
 NmeaSerialStream::NmeaSerialStream(const NmeaSerialOptions& options)

@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "core/common/options.h"
 #include "core/common/time.h"
 
 namespace edgecarve {
@@ -16,11 +17,10 @@ struct BackoffOptions {
   DurationNs max_ns = 5 * kNanosPerSecond;       // delay cap
   double factor = 2.0;                           // growth per failed attempt
 
-  std::string Check() const {
-    if (initial_ns <= 0) return "backoff: initial_ns must be > 0";
-    if (max_ns < initial_ns) return "backoff: max_ns must be >= initial_ns";
-    if (!(factor >= 1.0)) return "backoff: factor must be >= 1";
-    return {};
+  void Check() const {  // throws OptionError
+    if (initial_ns <= 0) throw BadOption("initial_ns", initial_ns, "must be > 0");
+    if (max_ns < initial_ns) throw BadOption("max_ns", max_ns, "must be >= initial_ns");
+    if (!(factor >= 1.0)) throw BadOption("factor", factor, "must be >= 1");
   }
 };
 

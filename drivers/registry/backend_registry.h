@@ -44,10 +44,10 @@ class BackendOptions {
   virtual ~BackendOptions() = default;
   virtual std::unique_ptr<BackendOptions> Clone() const = 0;
   virtual void Visit(OptionVisitor& visitor) = 0;
-  virtual std::string Check() const = 0;  // empty when valid, else the reason
+  virtual void Check() const = 0;  // throws OptionError
 };
 
-// The BackendOptions of a struct T with `std::string T::Check() const` and a
+// The BackendOptions of a struct T with `void T::Check() const` and a
 // `void VisitOptions(OptionVisitor&, T&)` found by argument-dependent lookup.
 template <typename T>
 class BackendOptionsOf final : public BackendOptions {
@@ -57,7 +57,7 @@ class BackendOptionsOf final : public BackendOptions {
     return std::make_unique<BackendOptionsOf>(value_);
   }
   void Visit(OptionVisitor& visitor) override { VisitOptions(visitor, value_); }
-  std::string Check() const override { return value_.Check(); }
+  void Check() const override { value_.Check(); }
   T& value() { return value_; }
   const T& value() const { return value_; }
 

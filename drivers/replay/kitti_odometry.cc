@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "drivers/replay/key_value_file.h"
 
 namespace edgecarve {
@@ -72,7 +73,7 @@ KittiOdometrySequence KittiOdometrySequence::Open(const fs::path& sequence_dir) 
   const cv::Mat probe = cv::imread(first_image.string(), cv::IMREAD_GRAYSCALE);
   if (probe.empty()) throw InputError(first_image.string(), "missing or corrupt first image");
   sequence.intrinsics_ = {p0(0, 0), p0(1, 1), p0(0, 2), p0(1, 2), probe.cols, probe.rows};
-  if (const std::string problem = sequence.intrinsics_.Check(); !problem.empty()) {
+  if (const std::string problem = CheckMessage(sequence.intrinsics_); !problem.empty()) {
     throw InputError((sequence_dir / "calib.txt").string(), "P0: " + problem);
   }
 

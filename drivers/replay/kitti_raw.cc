@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "drivers/replay/key_value_file.h"
 #include "drivers/replay/kitti_odometry.h"
 #include "drivers/replay/timestamps_file.h"
@@ -65,16 +66,14 @@ fs::path FindCalibrationDir(const fs::path& drive_dir) {
 
 }  // namespace
 
-std::string KittiRawOptions::Check() const {
-  if (camera_index < 0 || camera_index > 3) return "camera_index must be 0..3";
-  if (max_pose_gap_ns <= 0) return "max_pose_gap_ns must be positive";
-  return {};
+void KittiRawOptions::Check() const {
+  if (camera_index < 0 || camera_index > 3)
+    throw BadOption("camera_index", camera_index, "must be 0..3");
+  if (max_pose_gap_ns <= 0) throw BadOption("max_pose_gap_ns", max_pose_gap_ns, "must be positive");
 }
 
 KittiRawDrive KittiRawDrive::Open(const fs::path& drive_dir, const KittiRawOptions& options) {
-  if (const std::string problem = options.Check(); !problem.empty()) {
-    throw InputError("KittiRawOptions", problem);
-  }
+  options.Check();
   if (!fs::is_directory(drive_dir)) throw InputError(drive_dir.string(), "not a directory");
   KittiRawDrive drive;
   drive.drive_dir_ = drive_dir;
@@ -95,7 +94,7 @@ KittiRawDrive KittiRawDrive::Open(const fs::path& drive_dir, const KittiRawOptio
                                         p_rect(1, 2),
                                         static_cast<int>(size[0]),
                                         static_cast<int>(size[1])};
-  if (const std::string problem = drive.intrinsics_.Check(); !problem.empty()) {
+  if (const std::string problem = CheckMessage(drive.intrinsics_); !problem.empty()) {
     throw InputError((calib_dir / "calib_cam_to_cam.txt").string(), "P_rect_" + x + ": " + problem);
   }
   // P_rect_0X = K [I | b]: camera X sits at -b/f in the rectified camera-0 frame.

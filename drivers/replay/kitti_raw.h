@@ -53,7 +53,7 @@ struct KittiRawOptions {
   // this to skip such records (each listed in SkippedOxtsRecords()).
   bool skip_bad_oxts_records = false;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 struct VelodyneScan {

@@ -18,13 +18,14 @@ const char* ReplayRateName(ReplayRate rate) {
   return "unknown";
 }
 
-std::string ReplayOptions::Check() const {
-  if (camera_index < 0 || camera_index > 3) return "camera_index must be in [0, 3]";
+void ReplayOptions::Check() const {
+  if (camera_index < 0 || camera_index > 3)
+    throw BadOption("camera_index", camera_index, "must be in [0, 3]");
   if (!(std::isfinite(time_scale) && time_scale >= 0.01 && time_scale <= 1000.0)) {
-    return "time_scale must be in [0.01, 1000]";
+    throw BadOption("time_scale", time_scale, "must be in [0.01, 1000]");
   }
-  if (anchor_realtime_ns < 0) return "anchor_realtime_ns must be >= 0";
-  return {};
+  if (anchor_realtime_ns < 0)
+    throw BadOption("anchor_realtime_ns", anchor_realtime_ns, "must be >= 0");
 }
 
 void VisitOptions(OptionVisitor& v, ReplayOptions& o) {

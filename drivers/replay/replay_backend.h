@@ -31,7 +31,7 @@ struct ReplayOptions {
   // camera would not have delivered them), like the live inputs of a vehicle.
   std::int64_t anchor_realtime_ns = 0;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 void VisitOptions(OptionVisitor& v, ReplayOptions& o);

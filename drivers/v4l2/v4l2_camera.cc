@@ -11,6 +11,7 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/common/options.h"
 
 namespace edgecarve {
 namespace {
@@ -79,16 +80,16 @@ std::vector<std::pair<const char*, std::uint64_t>> V4l2Camera::DriverCounters() 
           {"conversion_errors", stats_.conversion_errors.load()}};
 }
 
-std::string V4l2Options::Check() const {
-  if (device.empty()) return "v4l2: device is empty";
-  if (width <= 0 || height <= 0 || width > 16384 || height > 16384) {
-    return "v4l2: width and height must be in 1..16384";
-  }
+void V4l2Options::Check() const {
+  if (device.empty()) throw BadOption("device", device, "must name the capture device");
+  if (width <= 0 || width > 16384) throw BadOption("width", width, "must be in 1..16384");
+  if (height <= 0 || height > 16384) throw BadOption("height", height, "must be in 1..16384");
   if (!(frame_rate_hz >= 0) || frame_rate_hz > 1000)
-    return "v4l2: frame_rate_hz must be in 0..1000";
-  if (preferred_formats.empty()) return "v4l2: preferred_formats is empty";
-  if (buffer_count < kMinBuffers || buffer_count > 32) return "v4l2: buffer_count must be in 4..32";
-  return reconnect.Check();
+    throw BadOption("frame_rate_hz", frame_rate_hz, "must be in 0..1000");
+  if (preferred_formats.empty()) throw OptionError("preferred_formats", "[]", "must not be empty");
+  if (buffer_count < kMinBuffers || buffer_count > 32)
+    throw BadOption("buffer_count", buffer_count, "must be in 4..32");
+  CheckSection("reconnect", reconnect);
 }
 
 V4l2Camera::V4l2Camera(const V4l2Options& options, std::shared_ptr<V4l2Io> io)
@@ -110,7 +111,7 @@ std::string V4l2Camera::Open() {
   if (state_ != State::kClosed && state_ != State::kLost) {
     return options_.device + ": Open() called twice";
   }
-  if (const std::string e = options_.Check(); !e.empty()) return e;
+  if (const std::string e = CheckMessage(options_); !e.empty()) return e;
   fd_ = io_->Open(options_.device.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) return options_.device + ": open: " + ErrnoText(errno);
   v4l2_capability cap{};

@@ -44,7 +44,7 @@ struct V4l2Options {
   int buffer_count = 4;            // mmap buffers requested, >= 4
   BackoffOptions reconnect;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
 
 // The configurable fields (preferred_formats and reconnect keep their defaults).

@@ -4,6 +4,8 @@
 
 #include <stdexcept>
 
+#include "core/common/options.h"
+
 namespace edgecarve {
 namespace {
 
@@ -130,29 +132,29 @@ TEST(BudgetPolicy, WaitingUpdatesGrowWithTheLevel) {
 }
 
 TEST(BudgetPolicy, CheckNamesTheBadField) {
-  EXPECT_EQ(BudgetPolicyOptions().Check(), "");
+  EXPECT_EQ(CheckMessage(BudgetPolicyOptions()), "");
   BudgetPolicyOptions p;
   p.period_smoothing = 0.0;
-  EXPECT_NE(p.Check().find("period_smoothing"), std::string::npos);
+  EXPECT_NE(CheckMessage(p).find("period_smoothing"), std::string::npos);
   p = {};
   p.frontend_share_min = 1.5;
-  EXPECT_NE(p.Check().find("frontend_share_min"), std::string::npos);
+  EXPECT_NE(CheckMessage(p).find("frontend_share_min"), std::string::npos);
   p = {};
   p.frontend_share_step = -0.1;
-  EXPECT_NE(p.Check().find("frontend_share_step"), std::string::npos);
+  EXPECT_NE(CheckMessage(p).find("frontend_share_step"), std::string::npos);
   p = {};
   p.keyframe_queue_base = 0;
-  EXPECT_NE(p.Check().find("keyframe_queue_base"), std::string::npos);
+  EXPECT_NE(CheckMessage(p).find("keyframe_queue_base"), std::string::npos);
   p = {};
   p.lossless_queue = 0;
-  EXPECT_NE(p.Check().find("lossless_queue"), std::string::npos);
+  EXPECT_NE(CheckMessage(p).find("lossless_queue"), std::string::npos);
   p = {};
   p.mesh_refresh_ns = 0;
-  EXPECT_NE(p.Check().find("mesh_refresh_ns"), std::string::npos);
-  EXPECT_THROW(BudgetController(BudgetOptions(), p), std::invalid_argument);
+  EXPECT_NE(CheckMessage(p).find("mesh_refresh_ns"), std::string::npos);
+  EXPECT_THROW(BudgetController(BudgetOptions(), p), OptionError);
   BudgetOptions bad;
   bad.degrade_after = 0;
-  EXPECT_THROW(BudgetController(bad, BudgetPolicyOptions()), std::invalid_argument);
+  EXPECT_THROW(BudgetController(bad, BudgetPolicyOptions()), OptionError);
 }
 
 }  // namespace

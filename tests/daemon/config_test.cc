@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <utility>
 #include <vector>
 
@@ -20,6 +21,22 @@ namespace {
 
 const ReplayOptions& Replay(const DaemonOptions& o) {
   return o.sources.drives.Get<ReplayOptions>("replay");
+}
+
+// Backends a configuration text selects ("driver: NAME") that this build
+// does not have; such a file cannot validate here.
+std::vector<std::string> UnbuiltBackends(const std::string& text) {
+  const BackendRegistry& r = BuiltInBackends();
+  std::vector<std::string> missing;
+  const std::regex driver(R"(driver:\s*([a-z0-9_]+))");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), driver);
+       it != std::sregex_iterator(); ++it) {
+    const std::string name = (*it)[1];
+    if (name != "none" && !r.FindCamera(name) && !r.FindGnss(name) && !r.FindCan(name)) {
+      missing.push_back(name);
+    }
+  }
+  return missing;
 }
 
 // The message of the InputError a config text raises ("" when it parses).
@@ -36,7 +53,7 @@ TEST(ConfigTest, EmptyFileGivesDefaults) {
   const DaemonOptions options = ParseConfig("", "empty.yaml");
   EXPECT_EQ(options.server.max_clients, 64);
   EXPECT_EQ(options.state_dir, "/var/lib/edgecarve");
-  EXPECT_TRUE(options.Check().empty());
+  EXPECT_NO_THROW(options.Check());
 }
 
 TEST(ConfigTest, ParsesNestedValuesOfEveryKind) {
@@ -92,7 +109,7 @@ TEST(ConfigTest, WrongTypesAreRejected) {
 
 TEST(ConfigTest, OutOfRangeValuesNameTheLineAndReason) {
   const std::string error = ErrorOf("server:\n  socket_group: x\n  max_clients: 3\n");
-  EXPECT_NE(error.find("test.yaml:3:3: server.max_clients: max_clients must be in [64, 4096]"),
+  EXPECT_NE(error.find("test.yaml:3:3: server.max_clients: must be in [64, 4096], got 3"),
             std::string::npos)
       << error;
   // A module's own Check() is located too.
@@ -105,7 +122,8 @@ TEST(ConfigTest, OutOfRangeValuesNameTheLineAndReason) {
 
 TEST(ConfigTest, CrossFieldCheckNamesAKey) {
   const std::string error = ErrorOf("sources:\n  frame_queue: 2\n  max_frame_lag: 3\n");
-  EXPECT_NE(error.find("sources.max_frame_lag: max_frame_lag must be in [1, frame_queue]"),
+  EXPECT_NE(error.find("test.yaml:3:3: sources.max_frame_lag: must be in [1, frame_queue] "
+                       "(frame_queue is 2), got 3"),
             std::string::npos)
       << error;
 }
@@ -183,6 +201,9 @@ TEST(ConfigTest, EveryExampleConfigValidates) {
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".yaml") continue;
     ++count;
+    std::ifstream in(entry.path());
+    const std::string text{std::istreambuf_iterator<char>(in), {}};
+    if (!UnbuiltBackends(text).empty()) continue;  // for a build with that backend
     EXPECT_NO_THROW(LoadConfigFile(entry.path())) << entry.path();
   }
   EXPECT_GE(count, 2);
@@ -517,7 +538,8 @@ TEST(ConfigTest, LiveSourcesParseAndValidate) {
   const std::string no_k = ErrorOf("sources:\n  camera:\n    driver: v4l2\n");
   EXPECT_NE(no_k.find("sources.camera"), std::string::npos) << no_k;
   const std::string no_origin = ErrorOf("sources:\n  gnss:\n    driver: gpsd\n");
-  EXPECT_NE(no_origin.find("origin must be [lat_deg, lon_deg, alt_m]"), std::string::npos)
+  EXPECT_NE(no_origin.find("test.yaml:2:3: sources.gnss.origin: must be [lat_deg, lon_deg, alt_m]"),
+            std::string::npos)
       << no_origin;
 }
 
@@ -570,7 +592,8 @@ TEST(ConfigTest, CanOdometryFusionAndLogReplayParse) {
   const std::string no_dbc = ErrorOf(
       "sources:\n  gnss: {origin: [45, 9, 100]}\n  can:\n    driver: socketcan\n"
       "    odometry:\n      vehicle_speed: {message: A, signal: B}\n");
-  EXPECT_NE(no_dbc.find("test.yaml:4:5: sources.can.driver: odometry.dbc_path is empty"),
+  EXPECT_NE(no_dbc.find("test.yaml:5:5: sources.can.odometry.dbc_path: must name the DBC file, "
+                        "got \"\""),
             std::string::npos)
       << no_dbc;
   EXPECT_NE(ErrorOf("sources:\n  fusion: {output_rate_hz: 10}\n")
@@ -582,12 +605,89 @@ TEST(ConfigTest, CanOdometryFusionAndLogReplayParse) {
       std::string::npos);
   EXPECT_NE(ErrorOf("sources:\n  can:\n    driver: candump_log\n    odometry: {dbc_path: x.dbc, "
                     "vehicle_speed: {message: A, signal: B}}\n")
-                .find("candump_log.path must name the log file"),
+                .find("test.yaml:2:3: sources.can.candump_log.path: must name the log file"),
             std::string::npos);
   EXPECT_NE(ErrorOf("sources:\n  can:\n    driver: candump_log\n    candump_log: {path: x}\n"
                     "    odometry: {dbc_path: x.dbc, vehicle_speed: {message: A, signal: B}}\n")
                 .find("for CAN poses too"),
             std::string::npos);
+}
+
+}  // namespace
+}  // namespace edgecarve
+
+namespace edgecarve {
+namespace {
+
+// Each check reports the key it is about, from the error alone: the fusion
+// check used to fold sixteen fields into one message, and finding the key
+// meant parsing the section again without each key in turn.
+TEST(ConfigTest, FailedChecksNameTheirKeyAndValue) {
+  EXPECT_NE(ErrorOf("sources:\n  fusion:\n    output_rate_hz: 100\n    gate_chi2: 0\n"
+                    "    speed_noise_mps: 0.5\n")
+                .find("test.yaml:4:5: sources.fusion.gate_chi2: must be > 0, got 0"),
+            std::string::npos)
+      << ErrorOf("sources:\n  fusion:\n    gate_chi2: 0\n");
+  EXPECT_NE(ErrorOf("frontend:\n  klt: {window_px: 4}\n")
+                .find("test.yaml:2:9: frontend.klt.window_px: must be odd and >= 3, got 4"),
+            std::string::npos)
+      << ErrorOf("frontend:\n  klt: {window_px: 4}\n");
+  // A rule broken by a default the file leaves out is placed at the nearest
+  // section the file has.
+  EXPECT_NE(ErrorOf("carving:\n  max_ray_length_m: 100\n")
+                .find("test.yaml:1:1: carving.steiner_radius_m: must be >= max_ray_length_m + "
+                      "steiner_step_m, got 60"),
+            std::string::npos)
+      << ErrorOf("carving:\n  max_ray_length_m: 100\n");
+  if (BuiltInBackends().FindDrive("replay") != nullptr) {
+    EXPECT_NE(ErrorOf("sources:\n  replay:\n    camera_index: 7\n")
+                  .find("test.yaml:3:5: sources.replay.camera_index: must be in [0, 3], got 7"),
+              std::string::npos)
+        << ErrorOf("sources:\n  replay:\n    camera_index: 7\n");
+  }
+  if (BuiltInBackends().FindCamera("v4l2") != nullptr) {
+    const std::string e = ErrorOf(
+        "sources:\n  camera:\n    driver: v4l2\n    fx: 500\n    fy: 500\n"
+        "    v4l2: {width: 0}\n");
+    EXPECT_NE(e.find("test.yaml:6:12: sources.camera.v4l2.width:"), std::string::npos) << e;
+  }
+}
+
+TEST(ConfigTest, DriversAreTheRegisteredBackends) {
+  const BackendRegistry& r = BuiltInBackends();
+  const std::string e = ErrorOf("sources:\n  gnss: {driver: no_such_receiver}\n");
+  std::string expected = "sources.gnss.driver: expected one of none";
+  for (const GnssBackend& b : r.Gnss()) expected += ", " + b.info.name;
+  EXPECT_NE(e.find(expected + ", got 'no_such_receiver'"), std::string::npos) << e;
+  // Each registered name selects, and has its section (unchecked here: a
+  // selected CAN input needs its odometry mapping too).
+  for (const CanBackend& b : r.Can()) {
+    DaemonOptions o;
+    ApplyConfigOverride(o, "sources.can.driver", b.info.name, "t");
+    EXPECT_EQ(o.sources.can.driver, b.info.name);
+    EXPECT_NE(o.sources.can.backends.Find(b.info.name), nullptr);
+  }
+}
+
+TEST(ConfigTest, CommandLineOverridesGoThroughTheSchema) {
+  if (BuiltInBackends().FindDrive("replay") == nullptr) GTEST_SKIP() << "built without replay";
+  DaemonOptions o;
+  EXPECT_EQ(o.sources.SelectedDrive(), nullptr);
+  ApplyConfigOverride(o, "sources.replay.path", "/data/drive", "--replay");
+  ApplyConfigOverride(o, "sources.replay.rate", "max", "--rate");
+  EXPECT_EQ(Replay(o).path, "/data/drive");
+  EXPECT_EQ(Replay(o).rate, ReplayRate::kMax);
+  ASSERT_NE(o.sources.SelectedDrive(), nullptr);
+  EXPECT_EQ(o.sources.SelectedDrive()->info.name, "replay");
+  try {
+    ApplyConfigOverride(o, "sources.replay.rate", "fast", "--rate");
+    ADD_FAILURE() << "a bad rate was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("--rate: sources.replay.rate: expected one of realtime, max"),
+        std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -215,7 +215,20 @@ TEST_F(DaemonReplayTest, CheckConfigReportsFileAndLine) {
   EXPECT_EQ(RunCommand("'" + BuiltProgram("edgecarved").string() + "' --version", &output), 0);
 }
 
+// Whether `edgecarved --version` lists `backend` (a build may leave it out).
+bool BuiltWith(const std::string& backend) {
+  std::string output;
+  RunCommand("'" + BuiltProgram("edgecarved").string() + "' --version", &output);
+  std::istringstream lines(output);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find(" backends:") == std::string::npos) continue;
+    if ((line + " ").find(" " + backend + " ") != std::string::npos) return true;
+  }
+  return false;
+}
+
 TEST_F(DaemonReplayTest, LiveSourceFailureNamesTheDevice) {
+  if (!BuiltWith("v4l2") || !BuiltWith("gpsd")) GTEST_SKIP() << "built without v4l2 or gpsd";
   std::ofstream(dir_ / "live.yaml")
       << "sources:\n"
          "  camera: {driver: v4l2, fx: 500, fy: 500, cx: 320, cy: 240,\n"

@@ -33,6 +33,7 @@
 
 #include "core/carving/map_export.h"
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "core/frontend/edge_point_frontend.h"
 #include "core/mesh/ply.h"
 #include "drivers/replay/kitti_raw.h"
@@ -144,7 +145,9 @@ Args Parse(int argc, char** argv) {
   if (args.drive.empty()) Usage("--drive is required");
   if (args.repeat < 1) Usage("--repeat must be >= 1");
   if (args.lidar && !args.gt_mesh.empty()) Usage("--lidar and --gt-mesh exclude each other");
-  if (const std::string reason = args.options.Check(); !reason.empty()) Usage(reason.c_str());
+  if (const std::string reason = edgecarve::CheckMessage(args.options); !reason.empty()) {
+    Usage(reason.c_str());
+  }
   return args;
 }
 

@@ -44,6 +44,7 @@
 
 #include "core/carving/carver.h"
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "core/common/time.h"
 #include "core/frontend/edge_point_frontend.h"
 #include "core/mesh/ply.h"
@@ -117,8 +118,8 @@ std::string Parse(int argc, char** argv, Args* args) {
     }
   }
   if (args->drive.empty()) return "--drive is required";
-  if (std::string r = args->frontend.Check(); !r.empty()) return r;
-  if (std::string r = args->carver.Check(); !r.empty()) return r;
+  if (std::string r = edgecarve::CheckMessage(args->frontend); !r.empty()) return r;
+  if (std::string r = edgecarve::CheckMessage(args->carver); !r.empty()) return r;
   return "";
 }
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/common/options.h"
+
 namespace edgecarve::sim {
 
 std::optional<PathShape> ParsePathShape(std::string_view name) {
@@ -50,7 +52,7 @@ std::string SimOptions::Check() const {
   }
   if (start_time_ns < 0) return "start time must be after 1970";
   if (drive_number < 0 || drive_number > 9999) return "drive number must be in [0, 9999]";
-  if (const std::string why = intrinsics.Check(); !why.empty()) return "intrinsics: " + why;
+  if (const std::string why = CheckMessage(intrinsics); !why.empty()) return "intrinsics." + why;
   if (intrinsics.width > 8192 || intrinsics.height > 8192) return "image size at most 8192";
   if (!(finite(camera_height_m) && camera_height_m >= 0.5 && camera_height_m <= 5.0)) {
     return "camera height must be in [0.5, 5] m";

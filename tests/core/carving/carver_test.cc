@@ -8,6 +8,7 @@
 #include "core/carving/map_export.h"
 #include "core/carving/synthetic_drive.h"
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "core/mesh/mesh_topology.h"
 #include "tests/core/carving/carver_test_support.h"
 
@@ -38,19 +39,19 @@ SyntheticDriveOptions SmallDrive() {
 }
 
 TEST(CarverOptions, DefaultsValidAndBadValuesNamed) {
-  EXPECT_EQ(CarverOptions().Check(), "");
+  EXPECT_EQ(CheckMessage(CarverOptions()), "");
   CarverOptions o;
   o.w1 = 0.0;
-  EXPECT_NE(o.Check().find("w1"), std::string::npos);
+  EXPECT_NE(CheckMessage(o).find("w1"), std::string::npos);
   o = CarverOptions();
   o.retire_distance_m = o.steiner_radius_m;
-  EXPECT_NE(o.Check().find("retire_distance_m"), std::string::npos);
+  EXPECT_NE(CheckMessage(o).find("retire_distance_m"), std::string::npos);
   o = CarverOptions();
   o.steiner_radius_m = o.max_ray_length_m;
-  EXPECT_NE(o.Check().find("steiner_radius_m"), std::string::npos);
+  EXPECT_NE(CheckMessage(o).find("steiner_radius_m"), std::string::npos);
   o = CarverOptions();
   o.cone_stop_m = -1.0;
-  EXPECT_NE(o.Check().find("cone_stop_m"), std::string::npos);
+  EXPECT_NE(CheckMessage(o).find("cone_stop_m"), std::string::npos);
   EXPECT_THROW(Carver{o}, InputError);
 }
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/options.h"
+
 namespace edgecarve {
 namespace {
 
@@ -9,7 +11,7 @@ PinholeIntrinsics KittiLike() { return {721.5377, 721.5377, 609.5593, 172.854, 1
 
 TEST(PinholeIntrinsics, ProjectUnprojectRoundTrip) {
   const auto k = KittiLike();
-  ASSERT_TRUE(k.Check().empty());
+  ASSERT_TRUE(CheckMessage(k).empty());
   const Eigen::Vector3d p(1.5, -0.7, 12.0);
   const auto pixel = k.Project(p);
   ASSERT_TRUE(pixel.has_value());
@@ -25,10 +27,10 @@ TEST(PinholeIntrinsics, BehindCameraHasNoProjection) {
 TEST(PinholeIntrinsics, CheckRejectsBadValues) {
   auto k = KittiLike();
   k.fx = 0;
-  EXPECT_FALSE(k.Check().empty());
+  EXPECT_FALSE(CheckMessage(k).empty());
   k = KittiLike();
   k.width = 0;
-  EXPECT_FALSE(k.Check().empty());
+  EXPECT_FALSE(CheckMessage(k).empty());
 }
 
 }  // namespace

@@ -2,12 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/options.h"
+
 namespace edgecarve {
 namespace {
 
 TEST(FrontendOptionsTest, DefaultsAreValidAndFollowThePaper) {
   const FrontendOptions options;
-  EXPECT_EQ(options.Check(), "");
+  EXPECT_EQ(CheckMessage(options), "");
   EXPECT_EQ(options.keyframe_period, 5);
   EXPECT_EQ(options.edge_points.chain_step_px, 10);
   EXPECT_EQ(options.filters.max_epipolar_distance_px, 20.0);
@@ -22,35 +24,36 @@ TEST(FrontendOptionsTest, DefaultsAreValidAndFollowThePaper) {
 TEST(FrontendOptionsTest, InvalidFieldsAreNamed) {
   FrontendOptions options;
   options.edge_points.blur_kernel_px = 4;
-  EXPECT_NE(options.Check().find("edge_points.blur_kernel_px"), std::string::npos);
+  EXPECT_NE(CheckMessage(options).find("edge_points.blur_kernel_px"), std::string::npos);
   options = FrontendOptions();
   options.klt.window_px = 20;
-  EXPECT_NE(options.Check().find("klt.window_px"), std::string::npos);
+  EXPECT_NE(CheckMessage(options).find("klt.window_px"), std::string::npos);
   options = FrontendOptions();
   options.klt.predicted_max_level = options.klt.max_level + 1;
-  EXPECT_NE(options.Check().find("klt.predicted_max_level"), std::string::npos);
+  EXPECT_NE(CheckMessage(options).find("klt.predicted_max_level"), std::string::npos);
   options = FrontendOptions();
   options.filters.min_track_length = 1;
-  EXPECT_NE(options.Check().find("filters.min_track_length"), std::string::npos);
+  EXPECT_NE(CheckMessage(options).find("filters.min_track_length"), std::string::npos);
   options = FrontendOptions();
   options.filters.min_track_length = 4;
   options.filters.max_track_length = 3;
-  EXPECT_NE(options.Check().find("max_track_length"), std::string::npos);
+  EXPECT_NE(CheckMessage(options).find("max_track_length"), std::string::npos);
   options = FrontendOptions();
   options.estimation.min_depth_m = 50.0;
-  EXPECT_NE(options.Check().find("estimation.min_depth_m"), std::string::npos);
+  EXPECT_NE(CheckMessage(options).find("estimation.min_depth_m"), std::string::npos);
   options = FrontendOptions();
   options.num_threads = 0;
-  EXPECT_NE(options.Check().find("num_threads"), std::string::npos);
+  EXPECT_NE(CheckMessage(options).find("num_threads"), std::string::npos);
   options = FrontendOptions();
   options.estimation.along_edge_sigma_factor = 0.5;
-  EXPECT_NE(options.Check().find("estimation.along_edge_sigma_factor"), std::string::npos);
+  EXPECT_NE(CheckMessage(options).find("estimation.along_edge_sigma_factor"), std::string::npos);
   options = FrontendOptions();
   options.klt.forward_backward_along_edge_factor = 0.5;
-  EXPECT_NE(options.Check().find("klt.forward_backward_along_edge_factor"), std::string::npos);
+  EXPECT_NE(CheckMessage(options).find("klt.forward_backward_along_edge_factor"),
+            std::string::npos);
   options = FrontendOptions();
   options.corners.fast_threshold = 0;
-  EXPECT_NE(options.Check().find("corners.fast_threshold"), std::string::npos);
+  EXPECT_NE(CheckMessage(options).find("corners.fast_threshold"), std::string::npos);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "core/frontend/edge_point_frontend.h"
 #include "tests/core/frontend/synthetic_scene.h"
 
@@ -174,7 +175,7 @@ TEST(FrontendSyntheticTest, BadInputIsRejectedWithoutChangingState) {
   EXPECT_EQ(frontend.Totals().frames, 2);
   FrontendOptions invalid;
   invalid.keyframe_period = 0;
-  EXPECT_THROW(EdgePointFrontend(invalid, scene.Intrinsics()), std::invalid_argument);
+  EXPECT_THROW(EdgePointFrontend(invalid, scene.Intrinsics()), OptionError);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <optional>
 
+#include "core/common/options.h"
 #include "tests/common/private_network.h"
 #include "tests/common/test_support.h"
 #include "tests/drivers/pixel/drive_frames.h"
@@ -155,7 +156,7 @@ TEST_P(AravisErrorsTest, IdentityAbsenceAndTinySocketBuffers) {
   AravisCamera absent(options_);
   EXPECT_NE(absent.Open().find("gige:127.0.0.2: cannot connect"), std::string::npos);
   options_.camera = "Aravis-Fake-GVTEST";
-  EXPECT_NE(options_.Check().find("broadcast"), std::string::npos);
+  EXPECT_NE(CheckMessage(options_).find("broadcast"), std::string::npos);
 
   // UDP with a receive buffer far below one frame: packets are lost and
   // frames arrive incomplete; they are counted and skipped, never delivered.

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "tests/drivers/can/can_test_data.h"
 
 namespace edgecarve {
@@ -147,10 +148,10 @@ TEST_F(CanOdometryTest, ConfigurationErrorsAreClear) {
   o.vehicle_speed = {"Nope", "X"};
   expect_error(o, "no message named Nope");
   CanOdometryOptions empty;
-  EXPECT_NE(empty.Check(), "");
+  EXPECT_NE(CheckMessage(empty), "");
   empty.dbc_path = "x.dbc";
-  EXPECT_NE(empty.Check(), "");
-  EXPECT_EQ(SpeedYaw().Check(), "");
+  EXPECT_NE(CheckMessage(empty), "");
+  EXPECT_EQ(CheckMessage(SpeedYaw()), "");
 }
 
 TEST(UnitScaleTest, KnownUnits) {

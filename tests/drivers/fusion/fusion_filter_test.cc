@@ -8,6 +8,8 @@
 #include <cmath>
 #include <random>
 
+#include "core/common/options.h"
+
 namespace edgecarve {
 namespace {
 
@@ -193,12 +195,12 @@ TEST_F(FusionFilterTest, InsOnlyGivesFullAttitude) {
 
 TEST(FusionOptionsTest, Check) {
   FusionOptions o;
-  EXPECT_EQ(o.Check(), "");
+  EXPECT_EQ(CheckMessage(o), "");
   o.output_rate_hz = 20;
-  EXPECT_NE(o.Check(), "");
+  EXPECT_NE(CheckMessage(o), "");
   o = FusionOptions();
   o.speed_noise_mps = -1;
-  EXPECT_NE(o.Check(), "");
+  EXPECT_NE(CheckMessage(o), "");
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "drivers/gnss/enu_frame.h"
 #include "drivers/gnss/gnss_pose_source.h"
 #include "tests/common/test_support.h"
@@ -54,7 +55,7 @@ TEST(NmeaSerialTest, ReadsThroughPtyAndReportsLoss) {
   NmeaSerialOptions o;
   o.device = pty.path;
   o.baud = 9600;
-  ASSERT_EQ(o.Check(), "");
+  ASSERT_EQ(CheckMessage(o), "");
   NmeaSerialStream s(o);
   ASSERT_EQ(s.Open(), "");
   close(pty.slave);  // the stream has its own descriptor
@@ -84,7 +85,7 @@ TEST(NmeaSerialTest, OpenErrorNamesDevice) {
   EXPECT_NE(err.find("/dev/nonexistent-gnss: open: No such file or directory"), std::string::npos)
       << err;
   o.baud = 1234;
-  EXPECT_NE(o.Check(), "");
+  EXPECT_NE(CheckMessage(o), "");
 }
 
 TEST(GnssPoseSourceTest, EnuPosesAndReconnectAfterLoss) {
@@ -198,7 +199,7 @@ TEST(GpsdTest, TpvReportsThroughUnixSocket) {
   });
   GpsdOptions o;
   o.unix_socket = path;
-  ASSERT_EQ(o.Check(), "");
+  ASSERT_EQ(CheckMessage(o), "");
   GpsdStream s(o);
   ASSERT_EQ(s.Open(), "");
   GnssFix fix;
@@ -234,7 +235,7 @@ TEST(GpsdTest, ReportErrors) {
                InputError);
   GpsdOptions o;
   o.host = "localhost";  // names would need DNS; numeric only
-  EXPECT_NE(o.Check(), "");
+  EXPECT_NE(CheckMessage(o), "");
   o.host = "127.0.0.1";
   o.port = 1;
   GpsdStream refused(o);

@@ -5,6 +5,7 @@
 
 #include <ctime>
 
+#include "core/common/options.h"
 #include "tests/drivers/v4l2/fake_v4l2_io.h"
 
 namespace edgecarve {
@@ -137,7 +138,7 @@ TEST_F(V4l2CameraTest, TooFewBuffersRefused) {
   ASSERT_EQ(cam.Open(), "");
   EXPECT_EQ(cam.Configure(), "/dev/fake0: driver granted only 2 mmap buffers, need at least 4");
   options_.buffer_count = 3;
-  EXPECT_NE(options_.Check(), "");
+  EXPECT_NE(CheckMessage(options_), "");
 }
 
 TEST_F(V4l2CameraTest, ErrorBuffersGapsAndWrongSizesCountedNotFatal) {
