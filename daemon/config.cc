@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/common/error.h"
+#include "core/common/options.h"
 #include "daemon/config_schema.h"
 
 namespace edgecarve {
@@ -20,11 +21,12 @@ namespace {
 
 struct ParseContext {
   std::string source;
-  bool report = true;  // false while re-parsing to locate a failed Check()
   std::vector<std::string> errors;
+  // Where each key of the file is, by dotted path, to place the error of a
+  // failed Check() (OptionError::field) without parsing again.
+  std::map<std::string, YAML::Mark> marks;
 
   void Error(const YAML::Mark& mark, const std::string& key_path, const std::string& reason) {
-    if (!report) return;
     std::string where = source;
     if (mark.line >= 0) {
       where += ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
@@ -211,6 +213,22 @@ class ParseVisitor {
         "expected one of " + allowed + (node->IsScalar() ? ", got '" + node->Scalar() + "'" : ""));
   }
 
+  void Choice(const char* key, std::size_t& index, const std::vector<std::string>& names) {
+    const YAML::Node* node = Find(key);
+    if (node == nullptr) return;
+    std::string allowed;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (node->IsScalar() && node->Scalar() == names[i]) {
+        index = i;
+        return;
+      }
+      allowed += (allowed.empty() ? "" : ", ") + names[i];
+    }
+    context_.Error(
+        node->Mark(), prefix_ + key,
+        "expected one of " + allowed + (node->IsScalar() ? ", got '" + node->Scalar() + "'" : ""));
+  }
+
   template <typename S>
   void Section(const char* key, S& sub) {
     const YAML::Node* node = Find(key);
@@ -240,9 +258,6 @@ class ParseVisitor {
     }
   }
 
-  const std::vector<std::string>& KeysInFileOrder() const { return order_; }
-  YAML::Mark KeyMark(const std::string& key) const { return entries_.at(key).key.Mark(); }
-
  private:
   struct Entry {
     YAML::Node key;
@@ -252,7 +267,9 @@ class ParseVisitor {
   const YAML::Node* Find(const char* key) {
     known_.emplace_back(key);
     auto it = entries_.find(key);
-    return it == entries_.end() ? nullptr : &it->second.value;
+    if (it == entries_.end()) return nullptr;
+    context_.marks[prefix_ + key] = it->second.key.Mark();
+    return &it->second.value;
   }
 
   std::string prefix_;
@@ -262,67 +279,28 @@ class ParseVisitor {
   std::vector<std::string> known_;
 };
 
-// Driver option sections are validated by their parent (only the selected
-// driver's options must be valid), not on their own.
-template <typename S>
-constexpr bool kCheckedBySection = true;
-template <>
-constexpr bool kCheckedBySection<V4l2Options> = false;
-template <>
-constexpr bool kCheckedBySection<AravisOptions> = false;
-template <>
-constexpr bool kCheckedBySection<GpsdOptions> = false;
-template <>
-constexpr bool kCheckedBySection<NmeaSerialOptions> = false;
-template <>
-constexpr bool kCheckedBySection<LogFileOptions> = false;
-template <>
-constexpr bool kCheckedBySection<SocketCanOptions> = false;
-template <>
-constexpr bool kCheckedBySection<CanOdometryOptions> = false;
-template <>
-constexpr bool kCheckedBySection<CanSignalMapping> = false;
-
-template <typename S>
-void LocateFailedCheck(const YAML::Node& node, const std::string& prefix, const S& options,
-                       const ParseVisitor& visitor, ParseContext& context);
-
 template <typename S>
 void ParseSection(const YAML::Node& node, const std::string& prefix, S& options,
                   ParseContext& context) {
-  const std::size_t errors_before = context.errors.size();
   ParseVisitor visitor(node, prefix, context);
   VisitOptions(visitor, options);
   visitor.ReportUnknown();
-  if (!context.report || context.errors.size() != errors_before) return;
-  if constexpr (kCheckedBySection<S>) LocateFailedCheck(node, prefix, options, visitor, context);
 }
 
-template <typename S>
-void LocateFailedCheck(const YAML::Node& node, const std::string& prefix, const S& options,
-                       const ParseVisitor& visitor, ParseContext& context) {
-  const std::string reason = options.Check();
-  if (reason.empty()) return;
-  // Find the key that causes it: the first one whose removal changes the
-  // verdict, trying first the key the reason starts with (for cross-field
-  // rules, the one the rule is about). Falls back to the section itself.
-  std::vector<std::string> keys = visitor.KeysInFileOrder();
-  std::stable_partition(keys.begin(), keys.end(), [&](const std::string& key) {
-    return reason.rfind(key + " ", 0) == 0 || reason.rfind(key + ".", 0) == 0;
-  });
-  for (const auto& key : keys) {
-    YAML::Node without = YAML::Clone(node);
-    without.remove(key);
-    S fresh{};
-    ParseContext silent{context.source, false, {}};
-    ParseSection(without, prefix, fresh, silent);
-    if (fresh.Check() != reason) {
-      context.Error(visitor.KeyMark(key), prefix + key, reason);
-      return;
+// Reports a failed Check() at the key it names, or at the nearest enclosing
+// section the file has (a rule can fail on a default the file leaves out).
+void ReportOptionError(const OptionError& e, const YAML::Node& root, ParseContext& context) {
+  std::string path = e.field();
+  YAML::Mark mark = root.Mark();
+  while (!path.empty()) {
+    if (auto it = context.marks.find(path); it != context.marks.end()) {
+      mark = it->second;
+      break;
     }
+    const std::size_t dot = path.rfind('.');
+    path = dot == std::string::npos ? "" : path.substr(0, dot);
   }
-  const std::string section = prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1);
-  context.Error(node.Mark(), section, reason);
+  context.Error(mark, e.field(), e.rule() + ", got " + e.value());
 }
 
 std::string FormatNumber(double value) {
@@ -365,6 +343,9 @@ class EmitVisitor {
       if (item == value) out_ << YAML::Key << key << YAML::Value << name;
     }
   }
+  void Choice(const char* key, std::size_t& index, const std::vector<std::string>& names) {
+    out_ << YAML::Key << key << YAML::Value << names.at(index);
+  }
   template <typename S>
   void Section(const char* key, S& sub) {
     out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
@@ -387,11 +368,19 @@ DaemonOptions ParseConfig(const std::string& yaml_text, const std::string& sourc
   }
   DaemonOptions options;
   if (root.IsNull()) return options;  // an empty file means all defaults
-  ParseContext context{source_name, true, {}};
+  ParseContext context{source_name, {}, {}};
   if (!root.IsMap()) {
     context.Error(root.Mark(), "", "the configuration must be a mapping of sections");
   } else {
     ParseSection(root, "", options, context);
+  }
+  // The options are checked once, complete; the error names its field.
+  if (context.errors.empty()) {
+    try {
+      options.Check();
+    } catch (const OptionError& e) {
+      ReportOptionError(e, root, context);
+    }
   }
   if (!context.errors.empty()) {
     std::string message;
@@ -399,6 +388,30 @@ DaemonOptions ParseConfig(const std::string& yaml_text, const std::string& sourc
     throw InputError("", message);
   }
   return options;
+}
+
+void ApplyConfigOverride(DaemonOptions& options, const std::string& dotted_key,
+                         const std::string& value, const std::string& source_name) {
+  std::vector<std::string> path;
+  for (std::size_t start = 0;;) {
+    const std::size_t dot = dotted_key.find('.', start);
+    path.push_back(dotted_key.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  YAML::Node node(value);
+  for (auto it = path.rbegin(); it != path.rend(); ++it) {
+    YAML::Node map(YAML::NodeType::Map);
+    map[*it] = node;
+    node = map;
+  }
+  ParseContext context{source_name, {}, {}};
+  ParseSection(node, "", options, context);
+  if (!context.errors.empty()) {
+    std::string message;
+    for (const auto& error : context.errors) message += (message.empty() ? "" : "\n") + error;
+    throw InputError("", message);
+  }
 }
 
 DaemonOptions LoadConfigFile(const std::filesystem::path& path) {

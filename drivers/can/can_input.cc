@@ -1,8 +1,16 @@
 #include "drivers/can/can_input.h"
 
 #include "core/common/error.h"
+#include "core/common/options.h"
 
 namespace edgecarve {
+
+void SocketCanOptions::Check() const {
+  if (interface.empty() || interface.size() > 15)
+    throw BadOption("interface", interface, "must be 1..15 characters");
+}
+
+void VisitOptions(OptionVisitor& v, SocketCanOptions& o) { v.Field("interface", o.interface); }
 
 CanRawInput::CanRawInput(std::string interface_name, SocketFactory factory)
     : interface_(std::move(interface_name)), factory_(std::move(factory)) {}

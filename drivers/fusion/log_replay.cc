@@ -8,8 +8,18 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "core/common/options.h"
 
 namespace edgecarve {
+
+void LogFileOptions::Check() const {
+  if (path.empty()) throw BadOption("path", path, "must name the log file");
+}
+
+void VisitOptions(OptionVisitor& v, LogFileOptions& o) {
+  v.Field("path", o.path);
+  v.Field("interface", o.interface);
+}
 namespace {
 
 // Next() of both replayed logs: reads the next record of `inner` without

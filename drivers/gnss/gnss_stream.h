@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "core/common/options.h"
 #include "drivers/gnss/gnss_fix.h"
 #include "drivers/gnss/line_reader.h"
 #include "drivers/gnss/nmea.h"
@@ -80,8 +81,11 @@ struct NmeaSerialOptions {
   int baud = 115200;   // 4800..921600; ignored for non-tty devices
   NmeaOptions nmea;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
+
+// The configurable fields (the sentence options keep their defaults).
+void VisitOptions(OptionVisitor& v, NmeaSerialOptions& o);
 
 class NmeaSerialStream final : public LineFixStream {
  public:
@@ -110,8 +114,11 @@ struct GpsdOptions {
   // Horizontal sigma when TPV carries no "eph", by mapped fix quality, m.
   NmeaOptions quality_sigmas;
 
-  std::string Check() const;
+  void Check() const;  // throws OptionError
 };
+
+// The configurable fields (quality_sigmas keeps its defaults).
+void VisitOptions(OptionVisitor& v, GpsdOptions& o);
 
 class GpsdStream final : public LineFixStream {
  public:

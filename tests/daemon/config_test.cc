@@ -8,14 +8,36 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <utility>
 #include <vector>
 
 #include "core/common/error.h"
+#include "drivers/replay/replay_backend.h"
 #include "tests/common/test_support.h"
 
 namespace edgecarve {
 namespace {
+
+const ReplayOptions& Replay(const DaemonOptions& o) {
+  return o.sources.drives.Get<ReplayOptions>("replay");
+}
+
+// Backends a configuration text selects ("driver: NAME") that this build
+// does not have; such a file cannot validate here.
+std::vector<std::string> UnbuiltBackends(const std::string& text) {
+  const BackendRegistry& r = BuiltInBackends();
+  std::vector<std::string> missing;
+  const std::regex driver(R"(driver:\s*([a-z0-9_]+))");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), driver);
+       it != std::sregex_iterator(); ++it) {
+    const std::string name = (*it)[1];
+    if (name != "none" && !r.FindCamera(name) && !r.FindGnss(name) && !r.FindCan(name)) {
+      missing.push_back(name);
+    }
+  }
+  return missing;
+}
 
 // The message of the InputError a config text raises ("" when it parses).
 std::string ErrorOf(const std::string& text) {
@@ -31,7 +53,7 @@ TEST(ConfigTest, EmptyFileGivesDefaults) {
   const DaemonOptions options = ParseConfig("", "empty.yaml");
   EXPECT_EQ(options.server.max_clients, 64);
   EXPECT_EQ(options.state_dir, "/var/lib/edgecarve");
-  EXPECT_TRUE(options.Check().empty());
+  EXPECT_NO_THROW(options.Check());
 }
 
 TEST(ConfigTest, ParsesNestedValuesOfEveryKind) {
@@ -50,8 +72,8 @@ TEST(ConfigTest, ParsesNestedValuesOfEveryKind) {
   EXPECT_FALSE(o.server.enabled);
   EXPECT_DOUBLE_EQ(o.snapshots.period_s, 2.5);
   EXPECT_EQ(o.snapshots.keep, 3);
-  EXPECT_EQ(o.sources.replay.path, "/data/drive");
-  EXPECT_EQ(o.sources.replay.rate, ReplayRate::kMax);
+  EXPECT_EQ(Replay(o).path, "/data/drive");
+  EXPECT_EQ(Replay(o).rate, ReplayRate::kMax);
   EXPECT_EQ(o.sources.vehicle_from_camera.translation_m, (std::vector<double>{1, 2, 3}));
   EXPECT_EQ(o.frontend.detector, DetectorKind::kHarris);
   EXPECT_EQ(o.frontend.edge_points.chain_step_px, 7);
@@ -87,7 +109,7 @@ TEST(ConfigTest, WrongTypesAreRejected) {
 
 TEST(ConfigTest, OutOfRangeValuesNameTheLineAndReason) {
   const std::string error = ErrorOf("server:\n  socket_group: x\n  max_clients: 3\n");
-  EXPECT_NE(error.find("test.yaml:3:3: server.max_clients: max_clients must be in [64, 4096]"),
+  EXPECT_NE(error.find("test.yaml:3:3: server.max_clients: must be in [64, 4096], got 3"),
             std::string::npos)
       << error;
   // A module's own Check() is located too.
@@ -100,7 +122,8 @@ TEST(ConfigTest, OutOfRangeValuesNameTheLineAndReason) {
 
 TEST(ConfigTest, CrossFieldCheckNamesAKey) {
   const std::string error = ErrorOf("sources:\n  frame_queue: 2\n  max_frame_lag: 3\n");
-  EXPECT_NE(error.find("sources.max_frame_lag: max_frame_lag must be in [1, frame_queue]"),
+  EXPECT_NE(error.find("test.yaml:3:3: sources.max_frame_lag: must be in [1, frame_queue] "
+                       "(frame_queue is 2), got 3"),
             std::string::npos)
       << error;
 }
@@ -157,8 +180,8 @@ TEST(ConfigTest, EffectiveConfigRoundTrips) {
   DaemonOptions o;
   o.server.max_clients = 77;
   o.snapshots.period_s = 0.25;
-  o.sources.replay.path = "/a b/c";
-  o.sources.replay.rate = ReplayRate::kMax;
+  o.sources.drives.Get<ReplayOptions>("replay").path = "/a b/c";
+  o.sources.drives.Get<ReplayOptions>("replay").rate = ReplayRate::kMax;
   o.sources.vehicle_from_camera.rpy_deg = {1.5, -2, 3};
   o.frontend.klt.epsilon_px = 0.02;
   o.frontend.detector = DetectorKind::kFast;
@@ -166,7 +189,7 @@ TEST(ConfigTest, EffectiveConfigRoundTrips) {
   const DaemonOptions back = ParseConfig(text, "effective");
   EXPECT_EQ(EffectiveConfigYaml(back), text);
   EXPECT_EQ(back.server.max_clients, 77);
-  EXPECT_EQ(back.sources.replay.path, "/a b/c");
+  EXPECT_EQ(Replay(back).path, "/a b/c");
   EXPECT_DOUBLE_EQ(back.frontend.klt.epsilon_px, 0.02);
   EXPECT_EQ(back.frontend.detector, DetectorKind::kFast);
   EXPECT_NE(text.find("max_clients: 77"), std::string::npos);
@@ -178,6 +201,9 @@ TEST(ConfigTest, EveryExampleConfigValidates) {
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".yaml") continue;
     ++count;
+    std::ifstream in(entry.path());
+    const std::string text{std::istreambuf_iterator<char>(in), {}};
+    if (!UnbuiltBackends(text).empty()) continue;  // for a build with that backend
     EXPECT_NO_THROW(LoadConfigFile(entry.path())) << entry.path();
   }
   EXPECT_GE(count, 2);
@@ -345,6 +371,7 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
   const std::string carving = root + "core/carving/carver_options.h";
   const std::string daemon = root + "daemon/options.h";
   const std::string can = root + "drivers/can/can_odometry.h";
+  const std::string logs = root + "drivers/fusion/log_replay.h";
   const std::string gnss = root + "drivers/gnss/gnss_stream.h";
   struct Section {
     std::string header;
@@ -352,6 +379,14 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
     std::string path;
     // Members that deliberately have no key, each with the reason.
     std::vector<std::string> not_configurable;
+    // Keys that are sections of registered backends, not members.
+    std::vector<std::string> backend_keys = {};
+  };
+  const BackendRegistry& registry = BuiltInBackends();
+  auto names = [](const auto& backends) {
+    std::vector<std::string> out;
+    for (const auto& b : backends) out.push_back(b.info.name);
+    return out;
   };
   std::vector<Section> sections = {
       {daemon, "DaemonOptions", "", {}},
@@ -359,28 +394,11 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
       {daemon, "ServerOptions", "server", {}},
       {daemon, "SnapshotOptions", "snapshots", {}},
       {daemon, "MapOptions", "map", {}},
-      {daemon, "SourceOptions", "sources", {}},
-      {daemon, "ReplayOptions", "sources.replay", {}},
-      {daemon, "LiveCameraOptions", "sources.camera", {}},
-      // The formats the driver negotiates and its reconnect back-off keep the
-      // driver defaults (docs/DRIVERS.md).
-      {root + "drivers/v4l2/v4l2_camera.h",
-       "V4l2Options",
-       "sources.camera.v4l2",
-       {"preferred_formats", "reconnect"}},
-      {root + "drivers/aravis/aravis_camera.h",
-       "AravisOptions",
-       "sources.camera.aravis",
-       {"preferred_formats", "reconnect"}},
-      {daemon, "LiveGnssOptions", "sources.gnss", {}},
-      // The NMEA sentence options (checksums, dates, sigma by fix quality)
-      // keep the driver defaults.
-      {gnss, "GpsdOptions", "sources.gnss.gpsd", {"quality_sigmas"}},
-      {gnss, "NmeaSerialOptions", "sources.gnss.nmea", {"nmea"}},
-      {daemon, "LogFileOptions", "sources.gnss.nmea_log", {}},
-      {daemon, "LiveCanOptions", "sources.can", {}},
-      {daemon, "SocketCanOptions", "sources.can.socketcan", {}},
-      {daemon, "LogFileOptions", "sources.can.candump_log", {}},
+      // `drives` and `backends` are one section per registered backend.
+      {daemon, "SourceOptions", "sources", {"drives"}, names(registry.Drives())},
+      {daemon, "LiveCameraOptions", "sources.camera", {"backends"}, names(registry.Cameras())},
+      {daemon, "LiveGnssOptions", "sources.gnss", {"backends"}, names(registry.Gnss())},
+      {daemon, "LiveCanOptions", "sources.can", {"backends"}, names(registry.Can())},
       {can, "CanOdometryOptions", "sources.can.odometry", {}},
       // The anchor is sources.gnss.origin, shared with the GNSS-only poses.
       {root + "drivers/fusion/fusion_filter.h", "FusionOptions", "sources.fusion", {"origin"}},
@@ -395,6 +413,35 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
       {frontend, "TrackFilterOptions", "frontend.filters", {}},
       {frontend, "EstimationOptions", "frontend.estimation", {}},
       {carving, "CarverOptions", "carving", {}}};
+  // The backends of this build, each in its section. The formats a camera
+  // negotiates and its reconnect back-off, and the NMEA sentence options
+  // (checksums, dates, sigma by fix quality) keep the driver defaults.
+  const std::vector<std::pair<bool, Section>> backend_sections = {
+      {registry.FindDrive("replay") != nullptr,
+       {root + "drivers/replay/replay_backend.h", "ReplayOptions", "sources.replay", {}}},
+      {registry.FindCamera("v4l2") != nullptr,
+       {root + "drivers/v4l2/v4l2_camera.h",
+        "V4l2Options",
+        "sources.camera.v4l2",
+        {"preferred_formats", "reconnect"}}},
+      {registry.FindCamera("aravis") != nullptr,
+       {root + "drivers/aravis/aravis_camera.h",
+        "AravisOptions",
+        "sources.camera.aravis",
+        {"preferred_formats", "reconnect"}}},
+      {registry.FindGnss("gpsd") != nullptr,
+       {gnss, "GpsdOptions", "sources.gnss.gpsd", {"quality_sigmas"}}},
+      {registry.FindGnss("nmea") != nullptr,
+       {gnss, "NmeaSerialOptions", "sources.gnss.nmea", {"nmea"}}},
+      {registry.FindGnss("nmea_log") != nullptr,
+       {logs, "LogFileOptions", "sources.gnss.nmea_log", {}}},
+      {registry.FindCan("socketcan") != nullptr,
+       {root + "drivers/can/can_input.h", "SocketCanOptions", "sources.can.socketcan", {}}},
+      {registry.FindCan("candump_log") != nullptr,
+       {logs, "LogFileOptions", "sources.can.candump_log", {}}}};
+  for (const auto& [built, section] : backend_sections) {
+    if (built) sections.push_back(section);
+  }
   for (const char* signal : {"vehicle_speed", "wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl",
                              "wheel_speed_rr", "yaw_rate", "ins_latitude", "ins_longitude",
                              "ins_altitude", "ins_roll", "ins_pitch", "ins_yaw"}) {
@@ -409,6 +456,7 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
       EXPECT_NE(it, members.end()) << section.name << "::" << skipped << " no longer exists";
       if (it != members.end()) members.erase(it);
     }
+    members.insert(members.end(), section.backend_keys.begin(), section.backend_keys.end());
     std::vector<std::string> keys = SectionKeys(section.path);
     std::sort(members.begin(), members.end());
     std::sort(keys.begin(), keys.end());
@@ -468,22 +516,30 @@ TEST(ConfigTest, MemberParserCountsEveryDeclarator) {
 namespace edgecarve {
 namespace {
 
+// Skips unless this build has every named backend.
+#define REQUIRE_BACKENDS(condition) \
+  if (!(condition)) GTEST_SKIP() << "a backend of this test is not built: " #condition
+
 TEST(ConfigTest, LiveSourcesParseAndValidate) {
+  const BackendRegistry& r = BuiltInBackends();
+  REQUIRE_BACKENDS(r.FindCamera("aravis") && r.FindCamera("v4l2") && r.FindGnss("nmea") &&
+                   r.FindGnss("gpsd"));
   const DaemonOptions o = ParseConfig(
       "sources:\n"
       "  camera: {driver: aravis, fx: 700, fy: 700, cx: 320, cy: 240,\n"
       "           aravis: {camera: 127.0.0.1, width: 640, height: 480}}\n"
       "  gnss: {driver: nmea, origin: [45, 9, 100], nmea: {device: /dev/ttyUSB0, baud: 9600}}\n",
       "live.yaml");
-  EXPECT_EQ(o.sources.camera.driver, CameraDriver::kAravis);
+  EXPECT_EQ(o.sources.camera.driver, "aravis");
   EXPECT_EQ(o.sources.camera.Intrinsics().width, 640);
-  EXPECT_EQ(o.sources.gnss.driver, GnssDriver::kNmea);
-  EXPECT_EQ(o.sources.gnss.nmea.baud, 9600);
+  EXPECT_EQ(o.sources.gnss.driver, "nmea");
+  EXPECT_EQ(o.sources.gnss.backends.Get<NmeaSerialOptions>("nmea").baud, 9600);
   // A live camera without intrinsics, and GNSS without an origin, are rejected.
   const std::string no_k = ErrorOf("sources:\n  camera:\n    driver: v4l2\n");
   EXPECT_NE(no_k.find("sources.camera"), std::string::npos) << no_k;
   const std::string no_origin = ErrorOf("sources:\n  gnss:\n    driver: gpsd\n");
-  EXPECT_NE(no_origin.find("origin must be [lat_deg, lon_deg, alt_m]"), std::string::npos)
+  EXPECT_NE(no_origin.find("test.yaml:2:3: sources.gnss.origin: must be [lat_deg, lon_deg, alt_m]"),
+            std::string::npos)
       << no_origin;
 }
 
@@ -494,6 +550,9 @@ namespace edgecarve {
 namespace {
 
 TEST(ConfigTest, CanOdometryFusionAndLogReplayParse) {
+  const BackendRegistry& r = BuiltInBackends();
+  REQUIRE_BACKENDS(r.FindCamera("v4l2") && r.FindGnss("nmea_log") && r.FindCan("candump_log") &&
+                   r.FindCan("socketcan"));
   const DaemonOptions o = ParseConfig(
       "sources:\n"
       "  camera: {driver: v4l2, fx: 500, fy: 500, cx: 320, cy: 240}\n"
@@ -508,10 +567,10 @@ TEST(ConfigTest, CanOdometryFusionAndLogReplayParse) {
       "  fusion: {output_rate_hz: 50, antenna_in_vehicle: [0.5, 0, 1.5], min_quality: dgps}\n"
       "  log_replay: {pace: false, log_start_ns: 5, anchor_realtime_ns: 7}\n",
       "live.yaml");
-  EXPECT_EQ(o.sources.gnss.driver, GnssDriver::kNmeaLog);
-  EXPECT_EQ(o.sources.gnss.nmea_log.path, "/tmp/d.nmea");
-  EXPECT_EQ(o.sources.can.driver, CanDriver::kCandumpLog);
-  EXPECT_EQ(o.sources.can.candump_log.interface, "can0");
+  EXPECT_EQ(o.sources.gnss.driver, "nmea_log");
+  EXPECT_EQ(o.sources.gnss.backends.Get<LogFileOptions>("nmea_log").path, "/tmp/d.nmea");
+  EXPECT_EQ(o.sources.can.driver, "candump_log");
+  EXPECT_EQ(o.sources.can.backends.Get<LogFileOptions>("candump_log").interface, "can0");
   EXPECT_EQ(o.sources.can.odometry.yaw_rate.signal, "YawRate");
   EXPECT_DOUBLE_EQ(o.sources.can.odometry.yaw_rate.scale, 0.5);
   EXPECT_TRUE(o.sources.can.lenient_dbc);
@@ -533,7 +592,8 @@ TEST(ConfigTest, CanOdometryFusionAndLogReplayParse) {
   const std::string no_dbc = ErrorOf(
       "sources:\n  gnss: {origin: [45, 9, 100]}\n  can:\n    driver: socketcan\n"
       "    odometry:\n      vehicle_speed: {message: A, signal: B}\n");
-  EXPECT_NE(no_dbc.find("test.yaml:4:5: sources.can.driver: odometry.dbc_path is empty"),
+  EXPECT_NE(no_dbc.find("test.yaml:5:5: sources.can.odometry.dbc_path: must name the DBC file, "
+                        "got \"\""),
             std::string::npos)
       << no_dbc;
   EXPECT_NE(ErrorOf("sources:\n  fusion: {output_rate_hz: 10}\n")
@@ -545,12 +605,89 @@ TEST(ConfigTest, CanOdometryFusionAndLogReplayParse) {
       std::string::npos);
   EXPECT_NE(ErrorOf("sources:\n  can:\n    driver: candump_log\n    odometry: {dbc_path: x.dbc, "
                     "vehicle_speed: {message: A, signal: B}}\n")
-                .find("candump_log.path must name the log file"),
+                .find("test.yaml:2:3: sources.can.candump_log.path: must name the log file"),
             std::string::npos);
   EXPECT_NE(ErrorOf("sources:\n  can:\n    driver: candump_log\n    candump_log: {path: x}\n"
                     "    odometry: {dbc_path: x.dbc, vehicle_speed: {message: A, signal: B}}\n")
                 .find("for CAN poses too"),
             std::string::npos);
+}
+
+}  // namespace
+}  // namespace edgecarve
+
+namespace edgecarve {
+namespace {
+
+// Each check reports the key it is about, from the error alone: the fusion
+// check used to fold sixteen fields into one message, and finding the key
+// meant parsing the section again without each key in turn.
+TEST(ConfigTest, FailedChecksNameTheirKeyAndValue) {
+  EXPECT_NE(ErrorOf("sources:\n  fusion:\n    output_rate_hz: 100\n    gate_chi2: 0\n"
+                    "    speed_noise_mps: 0.5\n")
+                .find("test.yaml:4:5: sources.fusion.gate_chi2: must be > 0, got 0"),
+            std::string::npos)
+      << ErrorOf("sources:\n  fusion:\n    gate_chi2: 0\n");
+  EXPECT_NE(ErrorOf("frontend:\n  klt: {window_px: 4}\n")
+                .find("test.yaml:2:9: frontend.klt.window_px: must be odd and >= 3, got 4"),
+            std::string::npos)
+      << ErrorOf("frontend:\n  klt: {window_px: 4}\n");
+  // A rule broken by a default the file leaves out is placed at the nearest
+  // section the file has.
+  EXPECT_NE(ErrorOf("carving:\n  max_ray_length_m: 100\n")
+                .find("test.yaml:1:1: carving.steiner_radius_m: must be >= max_ray_length_m + "
+                      "steiner_step_m, got 60"),
+            std::string::npos)
+      << ErrorOf("carving:\n  max_ray_length_m: 100\n");
+  if (BuiltInBackends().FindDrive("replay") != nullptr) {
+    EXPECT_NE(ErrorOf("sources:\n  replay:\n    camera_index: 7\n")
+                  .find("test.yaml:3:5: sources.replay.camera_index: must be in [0, 3], got 7"),
+              std::string::npos)
+        << ErrorOf("sources:\n  replay:\n    camera_index: 7\n");
+  }
+  if (BuiltInBackends().FindCamera("v4l2") != nullptr) {
+    const std::string e = ErrorOf(
+        "sources:\n  camera:\n    driver: v4l2\n    fx: 500\n    fy: 500\n"
+        "    v4l2: {width: 0}\n");
+    EXPECT_NE(e.find("test.yaml:6:12: sources.camera.v4l2.width:"), std::string::npos) << e;
+  }
+}
+
+TEST(ConfigTest, DriversAreTheRegisteredBackends) {
+  const BackendRegistry& r = BuiltInBackends();
+  const std::string e = ErrorOf("sources:\n  gnss: {driver: no_such_receiver}\n");
+  std::string expected = "sources.gnss.driver: expected one of none";
+  for (const GnssBackend& b : r.Gnss()) expected += ", " + b.info.name;
+  EXPECT_NE(e.find(expected + ", got 'no_such_receiver'"), std::string::npos) << e;
+  // Each registered name selects, and has its section (unchecked here: a
+  // selected CAN input needs its odometry mapping too).
+  for (const CanBackend& b : r.Can()) {
+    DaemonOptions o;
+    ApplyConfigOverride(o, "sources.can.driver", b.info.name, "t");
+    EXPECT_EQ(o.sources.can.driver, b.info.name);
+    EXPECT_NE(o.sources.can.backends.Find(b.info.name), nullptr);
+  }
+}
+
+TEST(ConfigTest, CommandLineOverridesGoThroughTheSchema) {
+  if (BuiltInBackends().FindDrive("replay") == nullptr) GTEST_SKIP() << "built without replay";
+  DaemonOptions o;
+  EXPECT_EQ(o.sources.SelectedDrive(), nullptr);
+  ApplyConfigOverride(o, "sources.replay.path", "/data/drive", "--replay");
+  ApplyConfigOverride(o, "sources.replay.rate", "max", "--rate");
+  EXPECT_EQ(Replay(o).path, "/data/drive");
+  EXPECT_EQ(Replay(o).rate, ReplayRate::kMax);
+  ASSERT_NE(o.sources.SelectedDrive(), nullptr);
+  EXPECT_EQ(o.sources.SelectedDrive()->info.name, "replay");
+  try {
+    ApplyConfigOverride(o, "sources.replay.rate", "fast", "--rate");
+    ADD_FAILURE() << "a bad rate was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("--rate: sources.replay.rate: expected one of realtime, max"),
+        std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

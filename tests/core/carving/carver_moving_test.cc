@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/carving/carver.h"
+#include "core/common/options.h"
 #include "core/mesh/mesh_topology.h"
 
 namespace edgecarve {
@@ -118,15 +119,23 @@ TEST(CarverMoving, PointSeenPastIsRemovedStaticOnesStayInvariantsHold) {
 TEST(CarverMoving, OffByDefaultAndOptionsChecked) {
   CarverOptions o;
   EXPECT_FALSE(o.moving_removal_enabled);
-  EXPECT_EQ(o.Check(), "");
+  EXPECT_NO_THROW(o.Check());
+  auto failing_field = [](const CarverOptions& bad) {
+    try {
+      bad.Check();
+    } catch (const OptionError& e) {
+      return e.field();
+    }
+    return std::string("(none)");
+  };
   o.moving_min_cameras = 0;
-  EXPECT_NE(o.Check().find("moving_min_cameras"), std::string::npos);
+  EXPECT_EQ(failing_field(o), "moving_min_cameras");
   o = CarverOptions();
   o.moving_max_gap_deg = 180.0;
-  EXPECT_NE(o.Check().find("moving_max_gap_deg"), std::string::npos);
+  EXPECT_EQ(failing_field(o), "moving_max_gap_deg");
   o = CarverOptions();
   o.moving_pass_angle_deg = 0.0;
-  EXPECT_NE(o.Check().find("moving_pass_angle_deg"), std::string::npos);
+  EXPECT_EQ(failing_field(o), "moving_pass_angle_deg");
   // Off: the same scene keeps the floating point.
   CarverOptions off = MovingOptions();
   off.moving_removal_enabled = false;
