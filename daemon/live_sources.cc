@@ -154,22 +154,27 @@ nlohmann::json LiveSourceDetails(const LiveSources& live) {
   }
   if (live.fused != nullptr) {
     const FusedPoseStats& s = live.fused->Stats();
-    if (live.fused->HasGnss()) j["gnss"] = {{"bad_input", s.gnss_bad_input.load()}};
+    if (live.fused->HasGnss()) {
+      nlohmann::json& json = j["gnss"];
+      const FusedPoseStats::Gnss& from = s.gnss;
+      EDGECARVE_FUSED_GNSS_FIELDS(EDGECARVE_STATS_JSON_ATOMIC)
+    }
     nlohmann::json dbc_errors = nlohmann::json::array();
     for (const std::string& e : live.fused->DbcErrors()) {
       if (dbc_errors.size() < 8) dbc_errors.push_back(e);
     }
-    j["can"] = {{"frames", s.can_frames.load()},
-                {"unknown_ids", s.can_unknown_ids.load()},
-                {"short_frames", s.can_short_frames.load()},
-                {"bad_values", s.can_bad_values.load()},
-                {"bad_input", s.can_bad_input.load()},
-                {"odometry", s.can_odometry.load()},
-                {"dbc_errors", live.fused->DbcErrors().size()},
-                {"dbc_error_lines", dbc_errors}};
-    j["fusion"] = {{"fixes_used", s.fixes_used.load()}, {"odometry_used", s.odometry_used.load()},
-                   {"ins_used", s.ins_used.load()},     {"rejected", s.rejected.load()},
-                   {"reanchors", s.reanchors.load()},   {"outputs", s.outputs.load()}};
+    {
+      nlohmann::json& json = j["can"];
+      const FusedPoseStats::Can& from = s.can;
+      EDGECARVE_FUSED_CAN_FIELDS(EDGECARVE_STATS_JSON_ATOMIC)
+      json["dbc_errors"] = live.fused->DbcErrors().size();
+      json["dbc_error_lines"] = dbc_errors;
+    }
+    {
+      nlohmann::json& json = j["fusion"];
+      const FusedPoseStats::Fusion& from = s.fusion;
+      EDGECARVE_FUSED_FUSION_FIELDS(EDGECARVE_STATS_JSON_ATOMIC)
+    }
   } else if (live.poses_view != nullptr) {
     j["gnss"] = {{"bad_input", live.poses_view->Counters().bad_input.load()}};
   }

@@ -153,25 +153,25 @@ bool FusedPoseSource::Fill(Input& in, bool is_gnss) {
 
 void FusedPoseSource::PublishStats() {
   constexpr auto kRelaxed = std::memory_order_relaxed;
-  stats_.gnss_bad_input.store(gnss_ ? gnss_in_.last_bad : 0, kRelaxed);
-  stats_.can_bad_input.store(can_ ? can_in_.last_bad : 0, kRelaxed);
+  stats_.gnss.bad_input.store(gnss_ ? gnss_in_.last_bad : 0, kRelaxed);
+  stats_.can.bad_input.store(can_ ? can_in_.last_bad : 0, kRelaxed);
   if (decoder_) {
     const CanDecoderCounters& d = decoder_->Counters();
-    stats_.can_frames.store(d.frames, kRelaxed);
-    stats_.can_unknown_ids.store(d.unknown_ids, kRelaxed);
-    stats_.can_short_frames.store(d.short_frames, kRelaxed);
-    stats_.can_bad_values.store(d.bad_values, kRelaxed);
-    stats_.can_odometry.store(d.odometry, kRelaxed);
+    stats_.can.frames.store(d.frames, kRelaxed);
+    stats_.can.unknown_ids.store(d.unknown_ids, kRelaxed);
+    stats_.can.short_frames.store(d.short_frames, kRelaxed);
+    stats_.can.bad_values.store(d.bad_values, kRelaxed);
+    stats_.can.odometry.store(d.odometry, kRelaxed);
   }
   const FusionCounters& f = filter_.Counters();
-  stats_.fixes_used.store(f.fixes_used, kRelaxed);
-  stats_.odometry_used.store(f.odometry_used, kRelaxed);
-  stats_.ins_used.store(f.ins_used, kRelaxed);
-  stats_.rejected.store(f.rejected_nan + f.rejected_implausible + f.rejected_backwards +
-                            f.rejected_jumps + f.rejected_quality,
-                        kRelaxed);
-  stats_.reanchors.store(f.reanchors, kRelaxed);
-  stats_.outputs.store(f.outputs, kRelaxed);
+  stats_.fusion.fixes_used.store(f.fixes_used, kRelaxed);
+  stats_.fusion.odometry_used.store(f.odometry_used, kRelaxed);
+  stats_.fusion.ins_used.store(f.ins_used, kRelaxed);
+  stats_.fusion.rejected.store(f.rejected_nan + f.rejected_implausible + f.rejected_backwards +
+                                   f.rejected_jumps + f.rejected_quality,
+                               kRelaxed);
+  stats_.fusion.reanchors.store(f.reanchors, kRelaxed);
+  stats_.fusion.outputs.store(f.outputs, kRelaxed);
 }
 
 ReadStatus FusedPoseSource::Read(PoseSample* sample, DurationNs timeout_ns) {

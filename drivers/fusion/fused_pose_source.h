@@ -19,6 +19,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/common/stats_fields.h"
 #include "drivers/can/can_input.h"
 #include "drivers/can/can_odometry.h"
 #include "drivers/fusion/fusion_filter.h"
@@ -41,20 +42,37 @@ struct FusedPoseOptions {
 
 // Copies of the inputs' counters, refreshed by the owning thread at every
 // Read() so that status readers on other threads see them without locks.
+// Each group is listed once (core/common/stats_fields.h); its names are the
+// keys of the group's object in the daemon's STATS "inputs".
+#define EDGECARVE_FUSED_GNSS_FIELDS(X) \
+  X(std::uint64_t, bad_input, kState, "corrupt sentences, bad checksums")
+#define EDGECARVE_FUSED_CAN_FIELDS(X)                                         \
+  X(std::uint64_t, frames, kState, "frames read")                             \
+  X(std::uint64_t, unknown_ids, kState, "frames whose id is not in the DBC")  \
+  X(std::uint64_t, short_frames, kState,                                      \
+    "frames with fewer bytes than a mapped signal needs, or RTR")             \
+  X(std::uint64_t, bad_values, kState, "values non-finite after scaling")     \
+  X(std::uint64_t, bad_input, kState, "malformed log lines / socket records") \
+  X(std::uint64_t, odometry, kState, "odometry measurements produced")
+#define EDGECARVE_FUSED_FUSION_FIELDS(X)                                       \
+  X(std::uint64_t, fixes_used, kState, "GNSS fixes the filter used")           \
+  X(std::uint64_t, odometry_used, kState, "odometry samples the filter used")  \
+  X(std::uint64_t, ins_used, kState, "INS samples the filter used")            \
+  X(std::uint64_t, rejected, kState,                                           \
+    "inputs rejected: NaN, implausible, backwards, jumps, quality")            \
+  X(std::uint64_t, reanchors, kState, "times the filter re-anchored on a fix") \
+  X(std::uint64_t, outputs, kState, "poses delivered")
+
 struct FusedPoseStats {
-  std::atomic<std::uint64_t> gnss_bad_input{0};  // corrupt sentences, bad checksums
-  std::atomic<std::uint64_t> can_bad_input{0};   // malformed log lines / socket records
-  std::atomic<std::uint64_t> can_frames{0};
-  std::atomic<std::uint64_t> can_unknown_ids{0};
-  std::atomic<std::uint64_t> can_short_frames{0};
-  std::atomic<std::uint64_t> can_bad_values{0};
-  std::atomic<std::uint64_t> can_odometry{0};
-  std::atomic<std::uint64_t> fixes_used{0};
-  std::atomic<std::uint64_t> odometry_used{0};
-  std::atomic<std::uint64_t> ins_used{0};
-  std::atomic<std::uint64_t> rejected{0};  // NaN, implausible, backwards, jumps, quality
-  std::atomic<std::uint64_t> reanchors{0};
-  std::atomic<std::uint64_t> outputs{0};
+  struct Gnss {
+    EDGECARVE_FUSED_GNSS_FIELDS(EDGECARVE_STATS_ATOMIC)
+  } gnss;
+  struct Can {
+    EDGECARVE_FUSED_CAN_FIELDS(EDGECARVE_STATS_ATOMIC)
+  } can;
+  struct Fusion {
+    EDGECARVE_FUSED_FUSION_FIELDS(EDGECARVE_STATS_ATOMIC)
+  } fusion;
 };
 
 class FusedPoseSource final : public PoseSource {
