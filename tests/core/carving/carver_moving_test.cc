@@ -9,17 +9,13 @@
 #include "core/carving/carver.h"
 #include "core/common/options.h"
 #include "core/mesh/mesh_topology.h"
+#include "tests/core/carving/carver_test_support.h"
 
 namespace edgecarve {
 namespace {
 
 CarverOptions MovingOptions() {
-  CarverOptions o;
-  o.max_ray_length_m = 15.0;
-  o.steiner_step_m = 5.0;
-  o.steiner_radius_m = 20.0;
-  o.retire_distance_m = 30.0;
-  o.retire_bucket_m = 8.0;
+  CarverOptions o = testing::SmallCarverOptions();
   o.moving_removal_enabled = true;
   return o;
 }

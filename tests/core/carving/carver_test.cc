@@ -6,24 +6,14 @@
 #include <sstream>
 
 #include "core/carving/map_export.h"
-#include "tools/synthetic_drive/synthetic_drive.h"
 #include "core/common/error.h"
 #include "core/common/options.h"
 #include "core/mesh/mesh_topology.h"
 #include "tests/core/carving/carver_test_support.h"
+#include "tools/synthetic_drive/synthetic_drive.h"
 
 namespace edgecarve {
 namespace {
-
-CarverOptions SmallOptions() {
-  CarverOptions o;
-  o.max_ray_length_m = 15.0;
-  o.steiner_step_m = 5.0;
-  o.steiner_radius_m = 20.0;
-  o.retire_distance_m = 30.0;
-  o.retire_bucket_m = 8.0;
-  return o;
-}
 
 SyntheticDriveOptions SmallDrive() {
   SyntheticDriveOptions d;
@@ -56,7 +46,7 @@ TEST(CarverOptions, DefaultsValidAndBadValuesNamed) {
 }
 
 TEST(Carver, SyntheticStreetGivesOrientedManifoldAndExactVotes) {
-  Carver carver(SmallOptions());
+  Carver carver(testing::SmallCarverOptions());
   SyntheticDrive drive(SmallDrive());
   std::uint64_t received = 0;
   for (int k = 0; k < 40; ++k) {
@@ -102,7 +92,7 @@ TEST(Carver, SyntheticStreetGivesOrientedManifoldAndExactVotes) {
 }
 
 TEST(Carver, IchOffGivesTraversalOnlyVotes) {
-  CarverOptions o = SmallOptions();
+  CarverOptions o = testing::SmallCarverOptions();
   o.inverse_cone_enabled = false;
   Carver carver(o);
   SyntheticDrive drive(SmallDrive());
@@ -119,7 +109,7 @@ TEST(Carver, IchOffGivesTraversalOnlyVotes) {
 TEST(Carver, ConeStopFreesFewerCellsAndKeepsVotesExact) {
   std::uint64_t o_cells[2] = {0, 0};
   for (int variant = 0; variant < 2; ++variant) {
-    CarverOptions o = SmallOptions();
+    CarverOptions o = testing::SmallCarverOptions();
     o.require_traversal = false;
     o.cone_stop_m = variant == 0 ? 0.0 : 3.0;
     Carver carver(o);
@@ -148,7 +138,7 @@ TEST(Carver, RetiredVertexRemovalIsSpreadOverUpdates) {
   std::uint64_t removed[2] = {0, 0};
   const int spreads[2] = {1, 4};
   for (int variant = 0; variant < 2; ++variant) {
-    CarverOptions o = SmallOptions();
+    CarverOptions o = testing::SmallCarverOptions();
     o.retire_removal_spread = spreads[variant];
     o.exclude_steiner_triangles = false;  // chunks + live surface close up
     InMemorySurfaceSink sink;
@@ -188,7 +178,7 @@ TEST(Carver, RetiredVertexRemovalIsSpreadOverUpdates) {
 TEST(Carver, PointsInCarvedSpaceAreShrunkOrDeferredNeverLost) {
   std::uint64_t deferred[2] = {0, 0};
   for (const std::size_t bridge : {std::size_t{0}, CarverOptions().bridge_max_cells}) {
-    CarverOptions o = SmallOptions();
+    CarverOptions o = testing::SmallCarverOptions();
     o.bridge_max_cells = bridge;
     Carver carver(o);
     SyntheticDriveOptions d = SmallDrive();
@@ -229,7 +219,7 @@ TEST(Carver, CellCapIsNeverExceeded) {
   // 6: the first tetrahedron's cells (1 finite + 4 infinite) and one more;
   // undoing the next insertion takes the triangulation down a dimension.
   for (const std::uint64_t cap : {std::uint64_t{6}, std::uint64_t{1500}, std::uint64_t{3000}}) {
-    CarverOptions o = SmallOptions();
+    CarverOptions o = testing::SmallCarverOptions();
     o.max_cells = cap;
     Carver carver(o);
     SyntheticDrive drive(SmallDrive());
@@ -254,7 +244,7 @@ TEST(Carver, CellCapIsNeverExceeded) {
 }
 
 TEST(Carver, RejectsMalformedInput) {
-  Carver carver(SmallOptions());
+  Carver carver(testing::SmallCarverOptions());
   MapUpdate u;
   MapCamera c;
   c.id = 1;
@@ -306,7 +296,7 @@ TEST(MapExport, RoundTripIsExact) {
 // same conflict zone, the second is found to be a duplicate at insertion,
 // and every count stays exact.
 TEST(Carver, SamePositionTwiceInOneUpdateIsOneVertex) {
-  Carver carver(SmallOptions());
+  Carver carver(testing::SmallCarverOptions());
   SyntheticDrive drive(SmallDrive());
   for (int k = 0; k < 6; ++k) carver.Update(drive.Next());
   MapUpdate u = drive.Next();

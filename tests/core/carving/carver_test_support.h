@@ -10,6 +10,18 @@
 
 namespace edgecarve::testing {
 
+// A carver scaled down for scenes of a few tens of metres: rays up to 15 m,
+// Steiner grid every 5 m out to 20 m, retirement from 30 m in 8 m buckets.
+inline CarverOptions SmallCarverOptions() {
+  CarverOptions o;
+  o.max_ray_length_m = 15.0;
+  o.steiner_step_m = 5.0;
+  o.steiner_radius_m = 20.0;
+  o.retire_distance_m = 30.0;
+  o.retire_bucket_m = 8.0;
+  return o;
+}
+
 // Concatenates meshes, merging vertices with identical coordinates (every
 // vertex of the carver is a distinct triangulation vertex, so equal
 // coordinates mean the same vertex).
