@@ -8,12 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <regex>
 #include <utility>
 #include <vector>
 
 #include "core/common/error.h"
 #include "drivers/replay/replay_backend.h"
+#include "tests/common/backend_support.h"
 #include "tests/common/test_support.h"
 
 namespace edgecarve {
@@ -21,22 +21,6 @@ namespace {
 
 const ReplayOptions& Replay(const DaemonOptions& o) {
   return o.sources.drives.Get<ReplayOptions>("replay");
-}
-
-// Backends a configuration text selects ("driver: NAME") that this build
-// does not have; such a file cannot validate here.
-std::vector<std::string> UnbuiltBackends(const std::string& text) {
-  const BackendRegistry& r = BuiltInBackends();
-  std::vector<std::string> missing;
-  const std::regex driver(R"(driver:\s*([a-z0-9_]+))");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), driver);
-       it != std::sregex_iterator(); ++it) {
-    const std::string name = (*it)[1];
-    if (name != "none" && !r.FindCamera(name) && !r.FindGnss(name) && !r.FindCan(name)) {
-      missing.push_back(name);
-    }
-  }
-  return missing;
 }
 
 // The message of the InputError a config text raises ("" when it parses).
@@ -203,7 +187,7 @@ TEST(ConfigTest, EveryExampleConfigValidates) {
     ++count;
     std::ifstream in(entry.path());
     const std::string text{std::istreambuf_iterator<char>(in), {}};
-    if (!UnbuiltBackends(text).empty()) continue;  // for a build with that backend
+    if (!testing::UnbuiltBackends(text).empty()) continue;  // for a build with that backend
     EXPECT_NO_THROW(LoadConfigFile(entry.path())) << entry.path();
   }
   EXPECT_GE(count, 2);

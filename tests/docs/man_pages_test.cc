@@ -12,6 +12,7 @@
 
 #include "daemon/config.h"
 #include "daemon/config_reference.h"
+#include "tests/common/backend_support.h"
 #include "tests/common/test_support.h"
 
 namespace edgecarve {
@@ -139,22 +140,6 @@ TEST(ManPagesTest, ConfigPageListsExactlyTheKeysAndDefaultsCheckConfigAccepts) {
       << output;
 }
 
-// Backends a configuration text selects ("driver: NAME") that this build
-// does not have; such a file cannot validate here.
-std::vector<std::string> UnbuiltBackends(const std::string& text) {
-  const BackendRegistry& r = BuiltInBackends();
-  std::vector<std::string> missing;
-  const std::regex driver(R"(driver:\s*([a-z0-9_]+))");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), driver);
-       it != std::sregex_iterator(); ++it) {
-    const std::string name = (*it)[1];
-    if (name != "none" && !r.FindCamera(name) && !r.FindGnss(name) && !r.FindCan(name)) {
-      missing.push_back(name);
-    }
-  }
-  return missing;
-}
-
 TEST(ManPagesTest, ConfigPageExampleIsAValidConfiguration) {
   const std::string text = Rendered("edgecarved.yaml.5");
   // The EXAMPLE section's literal block, dedented.
@@ -171,7 +156,8 @@ TEST(ManPagesTest, ConfigPageExampleIsAValidConfiguration) {
   }
   ASSERT_FALSE(lines.empty());
   for (const std::string& line : lines) yaml += line.substr(indent) + "\n";
-  if (!UnbuiltBackends(yaml).empty()) GTEST_SKIP() << "the example uses a backend not built here";
+  if (!testing::UnbuiltBackends(yaml).empty())
+    GTEST_SKIP() << "the example uses a backend not built here";
   EXPECT_NO_THROW(ParseConfig(yaml, "edgecarved.yaml(5) EXAMPLE")) << yaml;
   EXPECT_NO_THROW(ParseConfig(yaml, "example").Check()) << yaml;
 }
