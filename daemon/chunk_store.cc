@@ -88,6 +88,11 @@ int ChunkStore::WritePending() {
   return written;
 }
 
+std::uint64_t ChunkStore::NextIndex() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return next_index_;
+}
+
 std::vector<std::shared_ptr<const RetiredChunk>> ChunkStore::Chunks() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return chunks_;

@@ -34,6 +34,8 @@ class ChunkStore {
   // Stores the chunks still only in memory; returns how many were stored.
   int WritePending();
   std::vector<std::shared_ptr<const RetiredChunk>> Chunks() const;
+  // The number the next appended chunk gets: all chunks below it are appended.
+  std::uint64_t NextIndex() const;
 
   std::uint64_t WriteFailures() const { return write_failures_.load(); }
   std::uint64_t PendingChunks() const;

@@ -194,7 +194,10 @@ void CoreLoop::Publish() {
   auto view = std::make_shared<MapView>();
   view->live = builder_->LiveMesh();
   if (!view->live) view->live = std::make_shared<const TriangleMesh>();
-  if (chunks_ != nullptr) view->retired = chunks_->Chunks();
+  if (chunks_ != nullptr) {
+    view->retired = chunks_->Chunks();
+    view->next_chunk = chunks_->NextIndex();
+  }
   view->origin = inputs_.origin;
   view->frame = inputs_.frame_convention;
   view->time_ns = counters_.last_frame_time_ns.load(std::memory_order_relaxed);

@@ -46,6 +46,8 @@ struct MapView {
   TimestampNs time_ns = 0;    // sensor time of the last frame in the map
   std::uint64_t frames = 0;   // frames processed into it
   std::uint64_t version = 0;  // increases with every publication
+  // This run's chunks numbered below this are in `retired`, not in `live`.
+  std::uint64_t next_chunk = 0;
 
   std::uint64_t Vertices() const;
   std::uint64_t Triangles() const;

@@ -168,6 +168,7 @@ std::optional<SnapshotEvent> SnapshotWriter::WriteOne(const MapView& view) {
       record.sequence = event.sequence;
       record.file = event.path.filename().string();
       record.triangles = event.triangles;
+      record.next_chunk = view.next_chunk;
       // Named only once durable; from here on a restart freezes this surface.
       storage->Journal().Append({LiveSnapshotRecord(storage->Map().map, record)});
     }

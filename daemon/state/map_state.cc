@@ -85,6 +85,26 @@ class Welder {
   std::unordered_map<std::string, std::uint32_t> index_;
 };
 
+// The triangles of `mesh` for which keep(triangle) holds, with their vertices.
+template <typename Keep>
+TriangleMesh KeptTriangles(const TriangleMesh& mesh, Keep keep) {
+  TriangleMesh out;
+  std::vector<std::int64_t> remap(mesh.vertices.size(), -1);
+  for (const auto& t : mesh.triangles) {
+    if (!keep(t)) continue;
+    std::array<std::uint32_t, 3> mapped{};
+    for (int k = 0; k < 3; ++k) {
+      if (remap[t[k]] < 0) {
+        remap[t[k]] = static_cast<std::int64_t>(out.vertices.size());
+        out.vertices.push_back(mesh.vertices[t[k]]);
+      }
+      mapped[k] = static_cast<std::uint32_t>(remap[t[k]]);
+    }
+    out.triangles.push_back(mapped);
+  }
+  return out;
+}
+
 }  // namespace
 
 TileKey TileOf(const Eigen::Vector3d& p, const MapInfo& map) {
@@ -124,7 +144,9 @@ StateDirectory LoadStateDirectory(const fs::path& dir) {
   const JournalContents journal = ReadJournal(dir);
   state.bad_records = journal.bad_records;
   std::map<std::pair<std::uint64_t, std::uint64_t>, std::vector<FrozenPiece>> open_chunks;
+  std::uint64_t journal_index = 0;
   for (const nlohmann::json& r : journal.records) {
+    ++journal_index;
     const std::string type = Str(r, "type");
     const std::uint64_t map_id = U64(r, "map");
     if (type == "map") {
@@ -164,7 +186,10 @@ StateDirectory LoadStateDirectory(const fs::path& dir) {
     } else if (type == "chunk") {
       auto it = open_chunks.find({run, U64(r, "chunk")});
       if (it != open_chunks.end() && it->second.size() == U64(r, "pieces")) {
-        for (auto& p : it->second) map.pieces.push_back(std::move(p));
+        for (auto& p : it->second) {
+          p.journal_index = journal_index;
+          map.pieces.push_back(std::move(p));
+        }
         open_chunks.erase(it);
       }
       const auto frozen = r.find("freezes");
@@ -177,6 +202,8 @@ StateDirectory LoadStateDirectory(const fs::path& dir) {
       live.sequence = U64(r, "sequence");
       live.file = Str(r, "file");
       live.triangles = U64(r, "triangles");
+      live.next_chunk = U64(r, "next_chunk");
+      live.journal_index = journal_index;
       map.last_live[run] = live;
       state.next_sequence = std::max(state.next_sequence, live.sequence + 1);
     }
@@ -214,9 +241,13 @@ nlohmann::json RunRecord(std::uint64_t map, std::uint64_t run, const std::string
 }
 
 nlohmann::json LiveSnapshotRecord(std::uint64_t map, const LiveRecord& live) {
-  return {{"type", "live"},    {"map", map},
-          {"run", live.run},   {"sequence", live.sequence},
-          {"file", live.file}, {"triangles", live.triangles}};
+  return {{"type", "live"},
+          {"map", map},
+          {"run", live.run},
+          {"sequence", live.sequence},
+          {"file", live.file},
+          {"triangles", live.triangles},
+          {"next_chunk", live.next_chunk}};
 }
 
 std::vector<nlohmann::json> WriteChunkPieces(const fs::path& dir, const MapInfo& map,
@@ -282,27 +313,38 @@ TriangleMesh WithoutFrozenTriangles(const fs::path& dir, const MapState& map,
     const TriangleMesh part = ReadPlyFile(dir / piece.file);
     for (const auto& t : part.triangles) frozen.insert(TriangleKey(part, t));
   }
-  TriangleMesh out;
-  std::vector<std::int64_t> remap(mesh.vertices.size(), -1);
-  for (const auto& t : mesh.triangles) {
-    if (frozen.count(TriangleKey(mesh, t)) > 0) continue;
-    std::array<std::uint32_t, 3> mapped{};
-    for (int k = 0; k < 3; ++k) {
-      if (remap[t[k]] < 0) {
-        remap[t[k]] = static_cast<std::int64_t>(out.vertices.size());
-        out.vertices.push_back(mesh.vertices[t[k]]);
-      }
-      mapped[k] = static_cast<std::uint32_t>(remap[t[k]]);
-    }
-    out.triangles.push_back(mapped);
-  }
-  return out;
+  return KeptTriangles(mesh, [&](const std::array<std::uint32_t, 3>& t) {
+    return frozen.count(TriangleKey(mesh, t)) == 0;
+  });
 }
+
+namespace {
+
+// Whether `piece` is surface that `run` retired after its snapshot `live`.
+bool RetiredAfter(const FrozenPiece& piece, std::uint64_t run, const LiveRecord& live) {
+  if (piece.run != run || piece.surface_run != run) return false;
+  return live.next_chunk > 0 ? piece.chunk >= live.next_chunk
+                             : piece.journal_index > live.journal_index;
+}
+
+}  // namespace
 
 TriangleMesh UnfrozenLiveSurface(const fs::path& dir, const MapState& map, std::uint64_t run) {
   const auto live = map.last_live.find(run);
   if (live == map.last_live.end() || map.frozen_runs.count(run) > 0) return {};
-  return WithoutFrozenTriangles(dir, map, ReadPlyFile(dir / live->second.file));
+  std::unordered_set<std::string> newer;
+  for (const FrozenPiece& piece : map.pieces) {
+    if (!RetiredAfter(piece, run, live->second)) continue;
+    const TriangleMesh part = ReadPlyFile(dir / piece.file);
+    for (const auto& v : part.vertices) newer.insert(VertexKey(v));
+  }
+  const TriangleMesh snapshot = ReadPlyFile(dir / live->second.file);
+  auto older = [&](const Eigen::Vector3d& v) { return newer.count(VertexKey(v)) == 0; };
+  return WithoutFrozenTriangles(
+      dir, map, KeptTriangles(snapshot, [&](const std::array<std::uint32_t, 3>& t) {
+        return older(snapshot.vertices[t[0]]) && older(snapshot.vertices[t[1]]) &&
+               older(snapshot.vertices[t[2]]);
+      }));
 }
 
 ExportSummary ExportMap(const fs::path& dir, std::uint64_t map_id, std::optional<std::uint64_t> run,

@@ -58,6 +58,7 @@ struct FrozenPiece {
   std::string file;  // relative to the state directory
   std::uint64_t vertices = 0;
   std::uint64_t triangles = 0;
+  std::uint64_t journal_index = 0;  // position of its chunk record in the journal
 };
 
 struct LiveRecord {
@@ -65,6 +66,11 @@ struct LiveRecord {
   std::uint64_t sequence = 0;
   std::string file;  // relative to the state directory
   std::uint64_t triangles = 0;
+  // The run's chunks numbered below this were retired before the snapshot's
+  // view and so are not in it; a chunk at or above it is newer than the
+  // snapshot (0: not recorded, then the journal order decides).
+  std::uint64_t next_chunk = 0;
+  std::uint64_t journal_index = 0;  // position of its record in the journal
 };
 
 struct MapState {
@@ -109,8 +115,13 @@ std::vector<nlohmann::json> WriteChunkPieces(const std::filesystem::path& dir, c
 TriangleMesh WithoutFrozenTriangles(const std::filesystem::path& dir, const MapState& map,
                                     const TriangleMesh& mesh);
 
-// The live surface of `run` that no later run has frozen yet (its last live
-// snapshot minus what frozen pieces hold), empty when there is none.
+// The live surface of `run` that no later run has frozen yet, empty when
+// there is none: its last live snapshot minus what frozen pieces hold, and
+// minus every triangle that shares a vertex with a chunk the run retired
+// after that snapshot. A kill between a chunk and the next snapshot leaves
+// the snapshot older than the chunk; where the surface changed in between,
+// the newer chunk wins and the snapshot's surface next to it is dropped, so
+// the two never share an edge (what is lost was live at the kill).
 TriangleMesh UnfrozenLiveSurface(const std::filesystem::path& dir, const MapState& map,
                                  std::uint64_t run);
 

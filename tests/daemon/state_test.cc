@@ -153,6 +153,78 @@ TEST(ResumeTest, ALaterRunFreezesTheLiveSurfaceOfAKilledRun) {
   EXPECT_EQ(Export(dir.path(), 0, 2).triangles.size(), 4U);
 }
 
+// A strip of unit squares along x at y in [0, 1], squares first..last-1;
+// `flip` picks the other diagonal, as a retriangulation would.
+TriangleMesh Strip(int first, int last, bool flip) {
+  TriangleMesh mesh;
+  for (int x = first; x <= last; ++x) {
+    mesh.vertices.emplace_back(x, 0, 0);
+    mesh.vertices.emplace_back(x, 1, 0);
+  }
+  for (int i = 0; i < last - first; ++i) {
+    const std::uint32_t a = 2 * i, b = a + 2, c = a + 3, d = a + 1;  // (x,0) (x+1,0) (x+1,1) (x,1)
+    if (flip) {
+      mesh.triangles.push_back({a, b, d});
+      mesh.triangles.push_back({b, c, d});
+    } else {
+      mesh.triangles.push_back({a, b, c});
+      mesh.triangles.push_back({a, c, d});
+    }
+  }
+  return mesh;
+}
+
+// Killed between a chunk and the next snapshot: the chunk holds a square
+// that changed after the snapshot was taken. The newer chunk wins; the
+// snapshot's triangles touching it are dropped, so no edge is shared by both.
+TEST(ResumeTest, AChunkNewerThanTheLastSnapshotReplacesTheSurfaceItTouches) {
+  testing::TempDir dir;
+  {
+    auto storage = Open(dir.path(), false);
+    ChunkStore chunks(storage.get());
+    auto view = std::make_shared<MapView>(*LiveView(Strip(0, 3, false), 1));
+    view->next_chunk = chunks.NextIndex();  // nothing retired before the view
+    SnapshotOptions options;
+    options.period_s = 0;
+    SnapshotWriter writer(dir.path(), options, &chunks,
+                          [&] { return std::shared_ptr<const MapView>(view); });
+    ASSERT_TRUE(writer.WriteNow().has_value());
+    chunks.Append(Strip(2, 3, true));  // square 2, retriangulated, then retired
+    EXPECT_EQ(chunks.WritePending(), 1);
+  }
+  const TriangleMesh exported = Export(dir.path());
+  const TopologyReport topology = AnalyzeTopology(exported);
+  EXPECT_TRUE(topology.IsOrientedManifold()) << topology.Summary();
+  // Square 0 of the snapshot and the chunk's square 2; square 1 touched the
+  // chunk's vertices and was live at the kill.
+  EXPECT_EQ(exported.triangles.size(), 4U);
+  EXPECT_EQ(topology.components, 2U);
+}
+
+// A chunk retired before the snapshot's view but stored after its record
+// (a slow or retried write) is not newer: the seam stays closed.
+TEST(ResumeTest, AChunkRetiredBeforeTheSnapshotKeepsTheSurfaceBesideIt) {
+  testing::TempDir dir;
+  {
+    auto storage = Open(dir.path(), false);
+    ChunkStore chunks(storage.get());
+    auto view = std::make_shared<MapView>(*LiveView(Strip(0, 2, false), 1));
+    view->next_chunk = chunks.NextIndex() + 1;  // the chunk below was retired first
+    SnapshotOptions options;
+    options.period_s = 0;
+    SnapshotWriter writer(dir.path(), options, &chunks,
+                          [&] { return std::shared_ptr<const MapView>(view); });
+    ASSERT_TRUE(writer.WriteNow().has_value());
+    chunks.Append(Strip(2, 3, true));
+    EXPECT_EQ(chunks.WritePending(), 1);
+  }
+  const TriangleMesh exported = Export(dir.path());
+  const TopologyReport topology = AnalyzeTopology(exported);
+  EXPECT_TRUE(topology.IsOrientedManifold()) << topology.Summary();
+  EXPECT_EQ(exported.triangles.size(), 6U);
+  EXPECT_EQ(topology.components, 1U);
+}
+
 TEST(ResumeTest, ANewMapLeavesTheOldOneOnDiskAndRotationSparesEarlierRuns) {
   testing::TempDir dir;
   SnapshotOptions options;

@@ -48,29 +48,6 @@ double Area(const TriangleMesh& mesh) {
 }
 
 // Triangles whose three (float) vertex positions occur more than once.
-// The pieces' meshes as one, vertices at the same position welded (float
-// precision, as the pieces store them).
-TriangleMesh WeldPieces(const fs::path& state, const std::vector<const FrozenPiece*>& pieces) {
-  TriangleMesh out;
-  std::map<std::array<float, 3>, std::uint32_t> index;
-  for (const FrozenPiece* piece : pieces) {
-    const TriangleMesh part = ReadPlyFile(state / piece->file);
-    std::vector<std::uint32_t> remap(part.vertices.size());
-    for (std::size_t v = 0; v < part.vertices.size(); ++v) {
-      const Eigen::Vector3d& p = part.vertices[v];
-      const std::array<float, 3> key{static_cast<float>(p.x()), static_cast<float>(p.y()),
-                                     static_cast<float>(p.z())};
-      const auto [it, fresh] = index.emplace(key, static_cast<std::uint32_t>(out.vertices.size()));
-      if (fresh) out.vertices.push_back(p);
-      remap[v] = it->second;
-    }
-    for (const auto& t : part.triangles) {
-      out.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
-    }
-  }
-  return out;
-}
-
 std::uint64_t RepeatedTriangles(const TriangleMesh& mesh) {
   std::unordered_set<std::string> seen;
   std::uint64_t repeated = 0;
@@ -268,31 +245,21 @@ TEST_F(DurableMapTest, SigkillsAndRestartsKeepEveryWrittenChunkInOneFrame) {
   ASSERT_GT(killed.triangles.size(), 0U) << output;
   EXPECT_GE(killed.triangles.size(), piece_triangles);
   EXPECT_EQ(RepeatedTriangles(killed), 0U) << "no triangle twice";
-  // Oriented and edge-manifold: the chunks each run retired itself, exactly.
-  // A run's whole part also holds its last live snapshot (frozen as chunk 0
-  // of the next run), which a kill between a chunk write and the next
-  // snapshot leaves older than that chunk: where the surface changed in
-  // between, the two overlap along the retirement seam (an open problem of
-  // docs/DAEMON.md, "State directory"). Those edges are counted and bounded.
-  std::uint64_t bad_own_edges = 0;
-  std::uint64_t seam_edges = 0;
+  // Oriented and edge-manifold within each run's part, its last live
+  // snapshot (frozen by the next run) included: where a kill left that
+  // snapshot older than a chunk, the newer chunk wins (docs/DAEMON.md,
+  // "Resume rules").
+  std::uint64_t bad_edges = 0;
   std::uint64_t part_edges = 0;
   for (std::uint64_t run : map.runs) {
-    std::vector<const FrozenPiece*> own;
-    for (const FrozenPiece& p : map.pieces) {
-      if (p.run == run && p.surface_run == run) own.push_back(&p);
-    }
-    const TopologyReport o = AnalyzeTopology(WeldPieces(state, own));
-    bad_own_edges += o.non_manifold_edges + o.inconsistent_edges;
     const TriangleMesh part =
         ExportWithCtl(state, dir_ / "run.ply", "--run " + std::to_string(run), &output);
     const TopologyReport t = AnalyzeTopology(part);
-    seam_edges += t.non_manifold_edges + t.inconsistent_edges;
-    part_edges += 3 * part.triangles.size() / 2;
+    bad_edges += t.non_manifold_edges + t.inconsistent_edges;
+    part_edges += t.edges;
     EXPECT_EQ(t.invalid_indices, 0U);
   }
-  EXPECT_EQ(bad_own_edges, 0U) << "non-manifold or inconsistent edges within a run's own chunks";
-  EXPECT_LE(seam_edges * 1000, part_edges) << seam_edges << " seam edges of " << part_edges;
+  EXPECT_EQ(bad_edges, 0U) << "non-manifold or inconsistent edges within the runs' parts";
 
   const double whole_area = Area(whole), killed_area = Area(killed);
   const double lost = whole_area - killed_area;
@@ -303,12 +270,12 @@ TEST_F(DurableMapTest, SigkillsAndRestartsKeepEveryWrittenChunkInOneFrame) {
                "durable: %d frames, %d kills landed, %zu runs; uninterrupted %zu triangles "
                "%.0f m2; killed %zu triangles %.0f m2 (%zu from %zu pieces); lost %.0f m2 "
                "(%.1f %%), live at the kills %.0f m2; down %.1f s of %.1f s (%.1f %% of the "
-               "drive unseen); seam edges %llu of %llu\n",
+               "drive unseen); bad edges %llu of %llu\n",
                frames_, landed, map.runs.size(), whole.triangles.size(), whole_area,
                killed.triangles.size(), killed_area, static_cast<std::size_t>(piece_triangles),
                map.pieces.size(), lost, 100.0 * lost / whole_area, live_area_at_kills,
                NanosToSeconds(down_ns), NanosToSeconds(drive_ns), 100.0 * missed_share,
-               static_cast<unsigned long long>(seam_edges),
+               static_cast<unsigned long long>(bad_edges),
                static_cast<unsigned long long>(part_edges));
   ::testing::Test::RecordProperty("lost_m2", static_cast<int>(lost));
   ::testing::Test::RecordProperty("live_at_kills_m2", static_cast<int>(live_area_at_kills));
