@@ -58,6 +58,9 @@ surface of a generated drive).
   --no-artifacts       skip the critical-artifact count
   --reverse-all        Velodyne ground truth: mesh -> gt over all mesh samples in
                        view, not only those the scans measured
+  --snap-to-truth M    diagnostic bound, not a score: first move every mesh vertex
+                       within M metres of a ground-truth point onto the nearest
+                       one (what perfectly placed points would give)
   --json               print one JSON line instead of the summary
   --out-dir DIR        write error_cloud.ply, error_topdown.png and view.png there
   --error-cloud FILE   ground-truth points coloured by error (PLY)
@@ -126,6 +129,7 @@ struct Arguments {
   fs::path removed;
   std::vector<std::size_t> removed_view_frames;
   MoverOptions mover_options;
+  std::optional<double> snap_to_truth_m;
 };
 
 template <typename T>
@@ -191,6 +195,10 @@ std::string ParseArguments(int argc, char** argv, Arguments* args) {
       ok = ParseValue(value, &args->gt_options.voxel_m);
     } else if (flag == "--threshold") {
       ok = ParseValue(value, &args->eval_options.fscore_threshold_m);
+    } else if (flag == "--snap-to-truth") {
+      double metres = 0.0;
+      ok = ParseValue(value, &metres) && metres > 0.0;
+      if (ok) args->snap_to_truth_m = metres;
     } else if (flag == "--min-in-view") {
       ok = ParseValue(value, &args->eval_options.min_in_view_fraction);
     } else if (flag == "--density") {
@@ -384,7 +392,7 @@ int Run(const Arguments& args) {
   const TimestampNs start = MonotonicNowNs();
   const KittiRawDrive drive = KittiRawDrive::Open(args.drive);
   PlyMetadata mesh_metadata;
-  const TriangleMesh mesh = ReadPlyFile(args.mesh, &mesh_metadata);
+  TriangleMesh mesh = ReadPlyFile(args.mesh, &mesh_metadata);
 
   std::optional<TriangleMesh> gt_mesh;
   GroundTruth gt;
@@ -414,6 +422,15 @@ int Run(const Arguments& args) {
   info.voxel_m = args.gt_options.voxel_m;
   info.max_range_m = args.gt_options.max_range_m;
   info.gt_raw_points = gt.raw_points;
+  if (args.snap_to_truth_m) {
+    std::size_t moved = 0;
+    mesh = SnappedToTruth(mesh, gt, *args.snap_to_truth_m, &moved);
+    char note[160];
+    std::snprintf(note, sizeof note,
+                  "diagnostic: %zu of %zu vertices moved onto the ground truth (within %.2f m)",
+                  moved, mesh.vertices.size(), *args.snap_to_truth_m);
+    info.notes.emplace_back(note);
+  }
 
   const std::string reason =
       CheckComparable(mesh, mesh_metadata, gt, args.eval_options, &info.notes);

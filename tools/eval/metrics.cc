@@ -228,4 +228,19 @@ EvalResult Evaluate(const TriangleMesh& mesh, const GroundTruth& gt, const Trian
   return result;
 }
 
+TriangleMesh SnappedToTruth(const TriangleMesh& mesh, const GroundTruth& gt, double max_m,
+                            std::size_t* moved) {
+  TriangleMesh out = mesh;
+  *moved = 0;
+  if (gt.points.empty()) return out;
+  const PointDistance nearest(gt.points);
+  for (Eigen::Vector3d& v : out.vertices) {
+    const NearestResult hit = nearest.Nearest(v, max_m);
+    if (hit.distance > max_m) continue;
+    v = gt.points[hit.index];
+    ++*moved;
+  }
+  return out;
+}
+
 }  // namespace edgecarve::eval

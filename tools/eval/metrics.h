@@ -101,4 +101,12 @@ EvalResult Evaluate(const TriangleMesh& mesh, const GroundTruth& gt, const Trian
                     SurfaceSamples view_samples, const std::vector<std::uint8_t>* evidence,
                     const EvalOptions& options);
 
+// Diagnostic bound, not a score: `mesh` with every vertex that lies within
+// max_m of a ground-truth point moved onto the nearest one, same triangles.
+// Evaluating it tells how much of a figure the accuracy of the points
+// explains and how much the connectivity (which triangles join them).
+// *moved receives the number of vertices moved.
+TriangleMesh SnappedToTruth(const TriangleMesh& mesh, const GroundTruth& gt, double max_m,
+                            std::size_t* moved);
+
 }  // namespace edgecarve::eval

@@ -63,6 +63,25 @@ TEST(Metrics, PlaneAboveGroundTruthGivesItsOffset) {
   EXPECT_DOUBLE_EQ(t.fscore, 0.0);
 }
 
+// The diagnostic bound: the square 0.2 m above the ground-truth plane,
+// snapped within 0.3 m, lies on it and scores (almost) no error; within
+// 0.1 m nothing moves.
+TEST(Metrics, SnappingToTheTruthMovesOnlyVerticesWithinReach) {
+  const GroundTruth gt = testing::GroundTruthOf(GridPoints(5.0, 0.25, 0.0));
+  const TriangleMesh mesh = testing::Square(-5, 5, -5, 5, 0.2, 4);
+  std::size_t moved = 0;
+  const TriangleMesh near = SnappedToTruth(mesh, gt, 0.1, &moved);
+  EXPECT_EQ(moved, 0U);
+  EXPECT_EQ(near.vertices, mesh.vertices);
+  const TriangleMesh snapped = SnappedToTruth(mesh, gt, 0.3, &moved);
+  EXPECT_EQ(moved, mesh.vertices.size());
+  EXPECT_EQ(snapped.triangles, mesh.triangles);
+  for (const auto& v : snapped.vertices) EXPECT_DOUBLE_EQ(v.z(), 0.0);
+  EvalOptions options;
+  const EvalResult result = Evaluate(snapped, gt, nullptr, options);
+  EXPECT_LT(result.gt_to_mesh.mean, 1e-9);
+}
+
 TEST(Metrics, ExactSurfaceReverseDirection) {
   const TriangleMesh gt_mesh = testing::Square(-5, 5, -5, 5, 0.0, 2);
   const GroundTruth gt = testing::GroundTruthOf(GridPoints(5.0, 0.5, 0.0));
