@@ -126,25 +126,28 @@ MoversReport MoverFigures(const std::vector<MoverBox>& all_boxes, std::size_t fi
     }
     std::vector<Eigen::Vector3d> positions;
     std::vector<const MapPoint*> points;
-    std::vector<std::uint8_t> on_mover;
+    std::vector<const MoverBox*> on_mover;  // the first box met, null when none
     for (const MapUpdate& u : map) {
       for (const MapPoint& p : u.points) {
         if (p.seen_by.empty()) continue;
         const auto cam = cameras.find(p.seen_by.front());
         if (cam == cameras.end()) continue;
-        bool hit = false;
+        const MoverBox* hit = nullptr;
         const auto it = at_time.find(cam->second->time_ns);
         if (it != at_time.end()) {
           const Eigen::Vector3d origin = cam->second->world_from_camera.translation();
           for (const MoverBox* b : it->second) {
-            if (b->RayHits(origin, p.point_in_world - origin, options.ray_margin_m)) hit = true;
+            if (hit == nullptr &&
+                b->RayHits(origin, p.point_in_world - origin, options.ray_margin_m)) {
+              hit = b;
+            }
           }
         }
-        hit = hit && off_static(p.point_in_world);
+        if (hit != nullptr && !off_static(p.point_in_world)) hit = nullptr;
         positions.push_back(p.point_in_world);
         points.push_back(&p);
-        on_mover.push_back(hit ? 1 : 0);
-        r.map_points_on_movers += hit ? 1 : 0;
+        on_mover.push_back(hit);
+        r.map_points_on_movers += hit != nullptr ? 1 : 0;
       }
     }
     r.map_points = positions.size();
@@ -163,19 +166,25 @@ MoversReport MoverFigures(const std::vector<MoverBox>& all_boxes, std::size_t fi
         const auto it = index.find(id);
         if (it == index.end()) {
           ++r.removed_unknown;
-        } else if (on_mover[it->second]) {
+        } else if (on_mover[it->second] != nullptr) {
           ++r.removed_on_movers;
         }
       }
     }
+    std::map<int, MoversReport::MoverCount> by_mover;
     for (std::size_t i = 0; i < positions.size(); ++i) {
       if (!in_mesh[i]) continue;
       ++r.mesh_points;
-      if (on_mover[i]) {
+      if (on_mover[i] != nullptr) {
         ++r.mesh_points_on_movers;
         r.mesh_point_ids_on_movers.push_back(points[i]->id);
+        MoversReport::MoverCount& count = by_mover[on_mover[i]->id];
+        count.id = on_mover[i]->id;
+        count.kind = on_mover[i]->kind;
+        ++count.mesh_points;
       }
     }
+    for (auto& [id, count] : by_mover) r.mesh_points_by_mover.push_back(std::move(count));
   }
 
   // Area: samples near a past box, off the static surface, not near a final box.

@@ -60,6 +60,14 @@ struct MoversReport {
   // counted once), and all mesh vertices matched to a map point.
   std::size_t mesh_points = 0, mesh_points_on_movers = 0;
   std::vector<PointId> mesh_point_ids_on_movers;
+  // The same mesh points by mover (id -> kind and count): the first box
+  // their first view ray meets.
+  struct MoverCount {
+    int id = 0;
+    std::string kind;
+    std::size_t mesh_points = 0;
+  };
+  std::vector<MoverCount> mesh_points_by_mover;  // in id order, movers with points only
   // Mesh area within near_m of some mover box of a used frame, off the
   // static surface, but not within near_m of a box of the last used frame.
   // Points the back-end removed as moving (--removed), and how many of them

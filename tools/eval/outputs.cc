@@ -158,6 +158,14 @@ std::string RayTestText(const char* name, const RayTestReport& r) {
 
 }  // namespace
 
+nlohmann::json MoverCountsJson(const MoversReport& m) {
+  nlohmann::json counts = nlohmann::json::array();
+  for (const auto& c : m.mesh_points_by_mover) {
+    counts.push_back({{"id", c.id}, {"kind", c.kind}, {"mesh_points", c.mesh_points}});
+  }
+  return counts;
+}
+
 nlohmann::json MoversJson(const MoversReport& m) {
   return {{"file", m.file},
           {"movers", m.movers},
@@ -172,6 +180,7 @@ nlohmann::json MoversJson(const MoversReport& m) {
           {"mesh_points_on_movers",
            m.have_map ? nlohmann::json(m.mesh_points_on_movers) : nlohmann::json()},
           {"mesh_point_ids_on_movers", m.mesh_point_ids_on_movers},
+          {"mesh_points_by_mover", MoverCountsJson(m)},
           {"removed", m.have_removed ? nlohmann::json{{"points", m.removed},
                                                       {"on_movers", m.removed_on_movers},
                                                       {"not_in_map", m.removed_unknown}}
@@ -244,6 +253,13 @@ std::string SummaryText(const RunInfo& info, const GroundTruth& gt, const EvalRe
       out << "  on movers    " << m.mesh_points_on_movers << " of " << m.mesh_points
           << " mesh points (" << m.map_points_on_movers << " of " << m.map_points
           << " map points)\n";
+      if (!m.mesh_points_by_mover.empty()) {
+        out << "  by mover    ";
+        for (const auto& c : m.mesh_points_by_mover) {
+          out << " " << c.kind << " " << c.id << ": " << c.mesh_points;
+        }
+        out << "\n";
+      }
     }
     if (m.have_removed) {
       out << "  removed      " << m.removed << " points removed as moving, " << m.removed_on_movers

@@ -90,6 +90,10 @@ TEST(Movers, PointsOnMoversAndPastArea) {
   EXPECT_EQ(r.mesh_points_on_movers, 1U);
   ASSERT_EQ(r.mesh_point_ids_on_movers.size(), 1U);
   EXPECT_EQ(r.mesh_point_ids_on_movers[0], 7U);
+  ASSERT_EQ(r.mesh_points_by_mover.size(), 1U);
+  EXPECT_EQ(r.mesh_points_by_mover[0].id, boxes[0].id);
+  EXPECT_EQ(r.mesh_points_by_mover[0].kind, boxes[0].kind);
+  EXPECT_EQ(r.mesh_points_by_mover[0].mesh_points, 1U);
   EXPECT_EQ(r.removed, 2U);
   EXPECT_EQ(r.removed_on_movers, 1U);
   EXPECT_EQ(r.removed_unknown, 1U);
