@@ -85,22 +85,29 @@ class Welder {
   std::unordered_map<std::string, std::uint32_t> index_;
 };
 
+// Appends triangle t of `from` to `to`, each vertex copied once (*remap:
+// from's vertex index -> to's, -1 while not copied).
+void CopyTriangle(const TriangleMesh& from, const std::array<std::uint32_t, 3>& t,
+                  std::vector<std::int64_t>* remap, TriangleMesh* to) {
+  std::array<std::uint32_t, 3> mapped{};
+  for (int k = 0; k < 3; ++k) {
+    std::int64_t& index = (*remap)[t[k]];
+    if (index < 0) {
+      index = static_cast<std::int64_t>(to->vertices.size());
+      to->vertices.push_back(from.vertices[t[k]]);
+    }
+    mapped[k] = static_cast<std::uint32_t>(index);
+  }
+  to->triangles.push_back(mapped);
+}
+
 // The triangles of `mesh` for which keep(triangle) holds, with their vertices.
 template <typename Keep>
 TriangleMesh KeptTriangles(const TriangleMesh& mesh, Keep keep) {
   TriangleMesh out;
   std::vector<std::int64_t> remap(mesh.vertices.size(), -1);
   for (const auto& t : mesh.triangles) {
-    if (!keep(t)) continue;
-    std::array<std::uint32_t, 3> mapped{};
-    for (int k = 0; k < 3; ++k) {
-      if (remap[t[k]] < 0) {
-        remap[t[k]] = static_cast<std::int64_t>(out.vertices.size());
-        out.vertices.push_back(mesh.vertices[t[k]]);
-      }
-      mapped[k] = static_cast<std::uint32_t>(remap[t[k]]);
-    }
-    out.triangles.push_back(mapped);
+    if (keep(t)) CopyTriangle(mesh, t, &remap, &out);
   }
   return out;
 }
@@ -123,18 +130,9 @@ std::map<TileKey, TriangleMesh> SplitByTile(const TriangleMesh& mesh, const MapI
     const Eigen::Vector3d centroid =
         (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.0;
     const TileKey tile = TileOf(centroid, map);
-    TriangleMesh& part = parts[tile];
     auto& remap = remaps[tile];
     if (remap.empty()) remap.assign(mesh.vertices.size(), -1);
-    std::array<std::uint32_t, 3> mapped{};
-    for (int k = 0; k < 3; ++k) {
-      if (remap[t[k]] < 0) {
-        remap[t[k]] = static_cast<std::int64_t>(part.vertices.size());
-        part.vertices.push_back(mesh.vertices[t[k]]);
-      }
-      mapped[k] = static_cast<std::uint32_t>(remap[t[k]]);
-    }
-    part.triangles.push_back(mapped);
+    CopyTriangle(mesh, t, &remap, &parts[tile]);
   }
   return parts;
 }

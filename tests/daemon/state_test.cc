@@ -174,24 +174,31 @@ TriangleMesh Strip(int first, int last, bool flip) {
   return mesh;
 }
 
+// One run that writes a live snapshot of `live` (its view saying that
+// `retired_before` chunks were retired before it), then retires `chunk`
+// (the run's first chunk number) and dies before the next snapshot.
+void KilledAfterAChunk(const fs::path& dir, const TriangleMesh& live, std::uint64_t retired_before,
+                       const TriangleMesh& chunk) {
+  auto storage = Open(dir, false);
+  ChunkStore chunks(storage.get());
+  auto view = std::make_shared<MapView>(*LiveView(live, 1));
+  view->next_chunk = chunks.NextIndex() + retired_before;
+  SnapshotOptions options;
+  options.period_s = 0;
+  SnapshotWriter writer(dir, options, &chunks,
+                        [&] { return std::shared_ptr<const MapView>(view); });
+  ASSERT_TRUE(writer.WriteNow().has_value());
+  chunks.Append(chunk);
+  EXPECT_EQ(chunks.WritePending(), 1);
+}
+
 // Killed between a chunk and the next snapshot: the chunk holds a square
 // that changed after the snapshot was taken. The newer chunk wins; the
 // snapshot's triangles touching it are dropped, so no edge is shared by both.
 TEST(ResumeTest, AChunkNewerThanTheLastSnapshotReplacesTheSurfaceItTouches) {
   testing::TempDir dir;
-  {
-    auto storage = Open(dir.path(), false);
-    ChunkStore chunks(storage.get());
-    auto view = std::make_shared<MapView>(*LiveView(Strip(0, 3, false), 1));
-    view->next_chunk = chunks.NextIndex();  // nothing retired before the view
-    SnapshotOptions options;
-    options.period_s = 0;
-    SnapshotWriter writer(dir.path(), options, &chunks,
-                          [&] { return std::shared_ptr<const MapView>(view); });
-    ASSERT_TRUE(writer.WriteNow().has_value());
-    chunks.Append(Strip(2, 3, true));  // square 2, retriangulated, then retired
-    EXPECT_EQ(chunks.WritePending(), 1);
-  }
+  // Square 2 is retriangulated, then retired, after the snapshot.
+  KilledAfterAChunk(dir.path(), Strip(0, 3, false), 0, Strip(2, 3, true));
   const TriangleMesh exported = Export(dir.path());
   const TopologyReport topology = AnalyzeTopology(exported);
   EXPECT_TRUE(topology.IsOrientedManifold()) << topology.Summary();
@@ -205,19 +212,7 @@ TEST(ResumeTest, AChunkNewerThanTheLastSnapshotReplacesTheSurfaceItTouches) {
 // (a slow or retried write) is not newer: the seam stays closed.
 TEST(ResumeTest, AChunkRetiredBeforeTheSnapshotKeepsTheSurfaceBesideIt) {
   testing::TempDir dir;
-  {
-    auto storage = Open(dir.path(), false);
-    ChunkStore chunks(storage.get());
-    auto view = std::make_shared<MapView>(*LiveView(Strip(0, 2, false), 1));
-    view->next_chunk = chunks.NextIndex() + 1;  // the chunk below was retired first
-    SnapshotOptions options;
-    options.period_s = 0;
-    SnapshotWriter writer(dir.path(), options, &chunks,
-                          [&] { return std::shared_ptr<const MapView>(view); });
-    ASSERT_TRUE(writer.WriteNow().has_value());
-    chunks.Append(Strip(2, 3, true));
-    EXPECT_EQ(chunks.WritePending(), 1);
-  }
+  KilledAfterAChunk(dir.path(), Strip(0, 2, false), 1, Strip(2, 3, true));
   const TriangleMesh exported = Export(dir.path());
   const TopologyReport topology = AnalyzeTopology(exported);
   EXPECT_TRUE(topology.IsOrientedManifold()) << topology.Summary();
