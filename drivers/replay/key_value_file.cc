@@ -67,6 +67,15 @@ std::vector<double> KeyValueFile::Numbers(const std::string& key, std::size_t co
   return numbers;
 }
 
+std::string KeyValueFile::Text(const std::string& key) const {
+  const auto it = entries_.find(key);
+  if (it == entries_.end()) return {};
+  const std::string& v = it->second.value;
+  const std::size_t first = v.find_first_not_of(" \t\r");
+  if (first == std::string::npos) return {};
+  return v.substr(first, v.find_last_not_of(" \t\r") - first + 1);
+}
+
 Eigen::Matrix3d KeyValueFile::Matrix3(const std::string& key) const {
   const auto n = Numbers(key, 9);
   Eigen::Matrix3d m;

@@ -28,6 +28,8 @@ class KeyValueFile {
   // The numbers of `key`, exactly `count` of them; throws InputError naming
   // file:line (or the file for a missing key).
   std::vector<double> Numbers(const std::string& key, std::size_t count) const;
+  // The value of `key` without surrounding blanks; "" when absent.
+  std::string Text(const std::string& key) const;
   Eigen::Matrix3d Matrix3(const std::string& key) const;
   Eigen::Vector3d Vector3(const std::string& key) const;
   Eigen::Matrix<double, 3, 4> Matrix3x4(const std::string& key) const;

@@ -7,6 +7,7 @@
 #include "core/common/log.h"
 #include "drivers/replay/kitti_odometry.h"
 #include "drivers/replay/kitti_raw.h"
+#include "drivers/replay/recording.h"
 
 namespace edgecarve {
 
@@ -122,12 +123,15 @@ const char* ToString(ReplayLayout layout) {
       return "generated drive (KITTI raw layout)";
     case ReplayLayout::kKittiOdometry:
       return "KITTI odometry sequence";
+    case ReplayLayout::kRecording:
+      return "edgecarved recording";
   }
   return "unknown";
 }
 
 std::unique_ptr<ReplayDataset> OpenReplayDataset(const fs::path& path) {
   if (!fs::is_directory(path)) throw InputError(path.string(), "replay path is not a directory");
+  if (LooksLikeRecording(path)) return OpenRecordingDataset(path);
   fs::path dir = path;
   if (!LooksLikeKittiRaw(dir) && !LooksLikeKittiOdometry(dir)) {
     if (const auto below = SingleRawDriveBelow(dir)) dir = *below;
@@ -148,8 +152,8 @@ std::unique_ptr<ReplayDataset> OpenReplayDataset(const fs::path& path) {
   }
   throw InputError(path.string(),
                    "not a replay drive: expected a KITTI raw drive (image_0X/ and oxts/), a folder "
-                   "holding exactly one such drive, or a KITTI odometry sequence (image_0/, "
-                   "times.txt, calib.txt)");
+                   "holding exactly one such drive, a KITTI odometry sequence (image_0/, "
+                   "times.txt, calib.txt) or a recording of edgecarved --record (recording.txt)");
 }
 
 DurationNs ReplayClock::TimeUntilDue(TimestampNs recorded_time) {

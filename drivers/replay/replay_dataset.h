@@ -7,7 +7,9 @@
 //    a drive written by edgecarve-sim has this layout plus gt_mesh.ply;
 //    a folder holding exactly one *_drive_*_sync drive (e.g. the dataset
 //    root) is accepted too;
-//  - KITTI odometry sequence (image_0/, times.txt, calib.txt, poses).
+//  - KITTI odometry sequence (image_0/, times.txt, calib.txt, poses);
+//  - a recording made by edgecarved --record (recording.txt, frames.txt,
+//    images/; drivers/replay/recording.h).
 #pragma once
 
 #include <atomic>
@@ -25,7 +27,7 @@
 
 namespace edgecarve {
 
-enum class ReplayLayout { kKittiRaw, kGeneratedDrive, kKittiOdometry };
+enum class ReplayLayout { kKittiRaw, kGeneratedDrive, kKittiOdometry, kRecording };
 const char* ToString(ReplayLayout layout);
 
 class ReplayDataset {
