@@ -5,9 +5,10 @@ edgecarve_add_library(NAME edgecarve_daemon
        map_ply.cc map_storage.cc chunk_store.cc snapshot_writer.cc core_loop.cc source_threads.cc
        protocol.cc server.cc notifier.cc pipeline.cc daemon.cc daemon_report.cc
        live_sources.cc config_reference.cc config_descriptions.cc budget.cc
+       recorder.cc
   PUBLIC_LINK edgecarve_common edgecarve_mesh edgecarve_state edgecarve_frontend edgecarve_carving
               edgecarve_driver_interface edgecarve_backends
-              edgecarve_gnss edgecarve_can edgecarve_fusion yaml-cpp nlohmann_json::nlohmann_json
+              edgecarve_gnss edgecarve_can edgecarve_fusion edgecarve_replay yaml-cpp nlohmann_json::nlohmann_json
               PkgConfig::SYSTEMD Threads::Threads)
 target_compile_definitions(edgecarve_daemon PUBLIC EDGECARVE_VERSION="${PROJECT_VERSION}")
 

@@ -200,6 +200,22 @@ const std::vector<ConfigKeyText>& ConfigKeyTexts() {
        "Test hook: the mapping thread stops making progress after this many frames, so that "
        "the systemd watchdog fires; 0 = never."},
 
+      // Recording (daemon/recorder.h, docs/RECORDING.md).
+      {"record.dir", "",
+       "Record every frame the core processes, with the pose it used, the calibration and this "
+       "configuration, into this folder, which edgecarved --replay reads (docs/RECORDING.md). "
+       "Empty = no recording. A folder that already holds a recording is kept; the run records "
+       "into DIR-2 (DIR-3, ...) instead. The command line option --record replaces it."},
+      {"record.max_bytes", "bytes",
+       "Recording stops before it would grow past this (counted, logged, STATUS record.state "
+       "limit_reached); mapping goes on. 0 = no limit."},
+      {"record.queue_frames", "",
+       "Frames waiting for the recorder thread (1 to 1024); when the disk does not keep up, "
+       "further frames are not recorded (counted in STATS record.dropped_queue_full), the core "
+       "never waits."},
+      {"record.png_compression", "",
+       "zlib level of the recorded PNG frames, 0 to 9 (1: fast; 9: smallest and slowest)."},
+
       // Front-end.
       {"frontend.detector", "",
        "Points tracked: edge_points (Canny edges sampled along their chains, the method of "

@@ -243,6 +243,14 @@ void VisitOptions(V& v, DebugOptions& o) {
 }
 
 template <typename V>
+void VisitOptions(V& v, RecordOptions& o) {
+  v.Field("dir", o.dir);
+  v.Field("max_bytes", o.max_bytes);
+  v.Field("queue_frames", o.queue_frames);
+  v.Field("png_compression", o.png_compression);
+}
+
+template <typename V>
 void VisitOptions(V& v, EdgePointOptions& o) {
   v.Field("blur_kernel_px", o.blur_kernel_px);
   v.Field("blur_sigma_px", o.blur_sigma_px);
@@ -365,6 +373,7 @@ void VisitOptions(V& v, DaemonOptions& o) {
   v.Section("sources", o.sources);
   v.Section("budget", o.budget);
   v.Section("debug", o.debug);
+  v.Section("record", o.record);
   v.Section("frontend", o.frontend);
   v.Section("carving", o.carving);
 }

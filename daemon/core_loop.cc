@@ -83,7 +83,7 @@ void CoreLoop::Run() {
   counters_.finished.store(true, std::memory_order_release);
 }
 
-bool CoreLoop::LookupPose(TimestampNs t, Rigid3d* world_from_camera) {
+bool CoreLoop::LookupPose(TimestampNs t, Rigid3d* world_from_vehicle) {
   const TimestampNs start = MonotonicNowNs();
   const auto wait_ns = static_cast<DurationNs>(options_.sources.pose_wait_ms * kNanosPerMilli);
   while (true) {
@@ -91,10 +91,8 @@ bool CoreLoop::LookupPose(TimestampNs t, Rigid3d* world_from_camera) {
     for (std::size_t i = 0; i < tracks_.size(); ++i) {
       PoseQueue& queue = *inputs_.poses[i];
       tracks_[i].FeedUntil(queue, t);
-      Rigid3d world_from_vehicle;
-      const PoseLookup result = tracks_[i].Lookup(t, &world_from_vehicle);
+      const PoseLookup result = tracks_[i].Lookup(t, world_from_vehicle);
       if (result == PoseLookup::kOk) {
-        *world_from_camera = world_from_vehicle * inputs_.vehicle_from_camera;
         counters_.pose_wait.Add(MonotonicNowNs() - start);
         return true;
       }
@@ -120,8 +118,8 @@ bool CoreLoop::LookupPose(TimestampNs t, Rigid3d* world_from_camera) {
 
 void CoreLoop::ProcessOne(const Frame& frame) {
   const TimestampNs start = MonotonicNowNs();
-  Rigid3d world_from_camera;
-  const bool have_pose = LookupPose(frame.time_ns, &world_from_camera);
+  Rigid3d world_from_vehicle;
+  const bool have_pose = LookupPose(frame.time_ns, &world_from_vehicle);
   std::uint64_t rejected = 0;
   for (auto& track : tracks_) {
     track.TrimBefore(frame.time_ns);
@@ -134,6 +132,7 @@ void CoreLoop::ProcessOne(const Frame& frame) {
     return;
   }
 
+  const Rigid3d world_from_camera = world_from_vehicle * inputs_.vehicle_from_camera;
   const DurationNs budget_ns = budget_.BeginFrame(frame.time_ns, inputs_.lossless);
   counters_.budget_ns.store(budget_ns, std::memory_order_relaxed);
 
@@ -146,6 +145,7 @@ void CoreLoop::ProcessOne(const Frame& frame) {
     return;
   }
   counters_.frames_processed.fetch_add(1, std::memory_order_relaxed);
+  if (inputs_.recorder != nullptr) inputs_.recorder->Offer(frame, world_from_vehicle);
   if (counters_.first_frame_time_ns.load(std::memory_order_relaxed) == 0) {
     counters_.first_frame_time_ns.store(frame.time_ns, std::memory_order_relaxed);
   }

@@ -9,6 +9,8 @@
 // pose_wait_ms (lossless replay: until the pose sources end); a frame
 // without a pose then is dropped and counted.
 //
+// Recording: with a Recorder, every processed frame is offered to it with
+// the world_from_vehicle used (Offer never waits; daemon/recorder.h).
 // Budget policy: BudgetController (daemon/budget.h).
 // Threading: the core thread runs Run(); View()/RequestView()/Counters()
 // from any thread; RequestStop from any thread.
@@ -29,6 +31,7 @@
 #include "daemon/options.h"
 #include "daemon/pose_queue.h"
 #include "daemon/pose_track.h"
+#include "daemon/recorder.h"
 
 namespace edgecarve {
 
@@ -40,6 +43,7 @@ struct CoreInputs {
   std::string frame_convention = "enu";
   bool lossless = false;
   BudgetPolicyOptions budget_policy;  // the map builder must be given the same
+  Recorder* recorder = nullptr;       // null: no recording
 };
 
 class CoreLoop {
@@ -65,7 +69,7 @@ class CoreLoop {
   void Run();
 
  private:
-  bool LookupPose(TimestampNs t, Rigid3d* world_from_camera);
+  bool LookupPose(TimestampNs t, Rigid3d* world_from_vehicle);
   void ProcessOne(const Frame& frame);
   void MaybePublish();
   void Publish();

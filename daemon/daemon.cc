@@ -162,6 +162,16 @@ void DaemonImpl::Setup() {
   inputs.origin = origin;
   inputs.frame_convention = frame_convention;
   inputs.lossless = lossless;
+  if (!options_.record.dir.empty()) {
+    RecordingHeader header;
+    header.intrinsics = *intrinsics;
+    header.vehicle_from_camera = vehicle_from_camera;
+    header.origin = origin;
+    header.frame_convention = frame_convention;
+    header.source = source_label_;
+    OpenRecorder(header);
+    inputs.recorder = recorder_.get();
+  }
 
   chunks_ = std::make_unique<ChunkStore>(storage_.get());
   sink_ = std::make_unique<ChunkStoreSink>(chunks_.get());
@@ -190,6 +200,27 @@ void DaemonImpl::Setup() {
                           {"duration_ms", NanosToMillis(e.duration_ns)}});
     });
   }
+}
+
+void DaemonImpl::OpenRecorder(const RecordingHeader& header) {
+  const std::filesystem::path dir = FreshRecordingDir(options_.record.dir);
+  if (dir != std::filesystem::path(options_.record.dir)) {
+    EC_LOG(kInfo, "record") << options_.record.dir << " already holds a recording; recording into "
+                            << dir.string();
+  }
+  // The configuration replays as it is: without the recording, and with the
+  // recording as its drive.
+  DaemonOptions replay = options_;
+  replay.record.dir.clear();
+  const std::string yaml = EffectiveConfigYaml(replay);
+  auto writer =
+      std::make_unique<RecordingWriter>(dir, header, yaml, options_.record.png_compression);
+  const std::uint64_t at_start = writer->BytesAtStart();
+  recorder_ =
+      std::make_unique<Recorder>(options_.record, std::move(writer), at_start, dir.string());
+  EC_LOG(kInfo, "record") << "recording the processed frames into " << dir.string()
+                          << " (max_bytes " << options_.record.max_bytes << ", queue "
+                          << options_.record.queue_frames << " frames)";
 }
 
 void DaemonImpl::OpenLiveSources() {
@@ -226,6 +257,7 @@ int DaemonImpl::Run() {
     pose_threads_.push_back(
         std::make_unique<PoseThread>(pose_sources_[i].get(), pose_queues_[i].get(), timeout));
   }
+  if (recorder_) recorder_->Start();
   core_->Start();
   snapshots_->Start();
   if (server_) server_->Start();
@@ -284,6 +316,7 @@ void DaemonImpl::Shutdown() {
   for (auto& t : pose_threads_) t->RequestStop();
   core_->RequestStop();
   core_->Join();
+  if (recorder_) recorder_->Finish();  // what the core queued is written
   camera_thread_->Join();
   for (auto& t : pose_threads_) t->Join();
   WriteAcceptedPoints();

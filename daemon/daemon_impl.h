@@ -17,6 +17,7 @@
 #include "daemon/notifier.h"
 #include "daemon/pipeline.h"
 #include "daemon/pose_queue.h"
+#include "daemon/recorder.h"
 #include "daemon/server.h"
 #include "daemon/snapshot_writer.h"
 #include "daemon/source_threads.h"
@@ -41,6 +42,10 @@ class DaemonImpl final : public MapQuery {
  private:
   void Setup();
   void OpenLiveSources();
+  // With record.dir: the recording's folder, header and configuration, and
+  // the recorder thread's object (started with the other threads).
+  void OpenRecorder(const RecordingHeader& header);
+  nlohmann::json RecordJson() const;  // the "record" object of STATUS and STATS
   void MainLoop();
   void Shutdown();
   void Reload();
@@ -66,6 +71,7 @@ class DaemonImpl final : public MapQuery {
   std::unique_ptr<RetiredSurfaceSink> sink_;
   std::unique_ptr<MapBuilder> builder_;
   EdgecarvePipeline* pipeline_ = nullptr;  // builder_, when it is the production pipeline
+  std::unique_ptr<Recorder> recorder_;     // before core_, which offers it frames
   std::unique_ptr<CoreLoop> core_;
   std::unique_ptr<SnapshotWriter> snapshots_;
   std::unique_ptr<Server> server_;

@@ -32,6 +32,11 @@ nlohmann::json DaemonImpl::DiskJson() const {
   return disk;
 }
 
+nlohmann::json DaemonImpl::RecordJson() const {
+  if (!recorder_) return {{"state", "off"}};
+  return recorder_->Json();
+}
+
 nlohmann::json DaemonImpl::Status() const {
   const CoreCounters& c = core_->Counters();
   const std::shared_ptr<const MapView> view = core_->View();
@@ -60,6 +65,7 @@ nlohmann::json DaemonImpl::Status() const {
     status["frames_rejected"] = c.frames_rejected.load();
   }
   status["disk"] = DiskJson();
+  status["record"] = RecordJson();
   const SnapshotStats snapshots = snapshots_->Stats();
   if (snapshots.last) {
     status["snapshot"] = {{"sequence", snapshots.last->sequence},
@@ -132,6 +138,7 @@ nlohmann::json DaemonImpl::Stats() const {
   }
   if (live_) stats["inputs"] = LiveSourceDetails(*live_);
   stats["disk"] = DiskJson();
+  stats["record"] = RecordJson();
   return stats;
 }
 

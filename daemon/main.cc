@@ -15,7 +15,7 @@ namespace {
 
 constexpr const char* kUsage =
     "Usage: edgecarved [--config FILE] [--replay PATH] [--state-dir DIR] [--socket PATH]\n"
-    "                  [--rate max|realtime] [--once] [--resume | --new-map]\n"
+    "                  [--rate max|realtime] [--once] [--resume | --new-map] [--record DIR]\n"
     "       edgecarved --check-config FILE\n"
     "       edgecarved --help | --version\n"
     "\n"
@@ -28,6 +28,7 @@ constexpr const char* kUsage =
     "  --once               exit after the replay with a final snapshot\n"
     "  --resume             continue the state directory's map (default for live sources)\n"
     "  --new-map            start a new map (default for a replay; older maps stay on disk)\n"
+    "  --record DIR         record the processed frames and poses for --replay (record.dir)\n"
     "  --check-config FILE  validate a configuration file and exit (0 = valid)\n";
 
 // The release and the backends of this build, by kind.
@@ -55,14 +56,15 @@ int Usage(const char* problem) {
 
 int main(int argc, char** argv) {
   using edgecarve::DaemonOptions;
-  std::string config_path, replay, state_dir, socket, rate, check;
+  std::string config_path, replay, state_dir, socket, rate, check, record;
   bool once = false;
   std::string resume;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     std::string value;
     const bool takes_value = arg == "--config" || arg == "--replay" || arg == "--state-dir" ||
-                             arg == "--socket" || arg == "--rate" || arg == "--check-config";
+                             arg == "--socket" || arg == "--rate" || arg == "--check-config" ||
+                             arg == "--record";
     if (const std::size_t eq = arg.find('='); eq != std::string::npos && arg.rfind("--", 0) == 0) {
       value = arg.substr(eq + 1);
       arg = arg.substr(0, eq);
@@ -96,6 +98,9 @@ int main(int argc, char** argv) {
       socket = value;
     } else if (arg == "--rate") {
       rate = value;
+    } else if (arg == "--record") {
+      if (value.empty()) return Usage("--record needs a directory");
+      record = value;
     } else if (arg == "--check-config") {
       check = value;
     } else {
@@ -136,6 +141,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!state_dir.empty()) options.state_dir = state_dir;
+  if (!record.empty()) options.record.dir = record;
   if (!socket.empty()) options.server.socket_path = socket;
   if (resume == "--resume") options.map.resume = edgecarve::ResumeMode::kAlways;
   if (resume == "--new-map") options.map.resume = edgecarve::ResumeMode::kNever;

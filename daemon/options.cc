@@ -193,6 +193,16 @@ void DebugOptions::Check() const {
   }
 }
 
+void RecordOptions::Check() const {
+  if (max_bytes < 0) throw BadOption("max_bytes", max_bytes, "must be >= 0");
+  if (queue_frames < 1 || queue_frames > 1024) {
+    throw BadOption("queue_frames", queue_frames, "must be in [1, 1024]");
+  }
+  if (png_compression < 0 || png_compression > 9) {
+    throw BadOption("png_compression", png_compression, "must be in [0, 9]");
+  }
+}
+
 void DaemonOptions::Check() const {
   if (state_dir.empty()) throw BadOption("state_dir", state_dir, "must not be empty");
   CheckSection("log", log);
@@ -202,6 +212,7 @@ void DaemonOptions::Check() const {
   CheckSection("sources", sources);
   CheckSection("budget", budget);
   CheckSection("debug", debug);
+  CheckSection("record", record);
   CheckSection("frontend", frontend);
   CheckSection("carving", carving);
 }

@@ -181,6 +181,17 @@ struct MapOptions {
   void Check() const;  // throws OptionError
 };
 
+// Recording of what the core processes (daemon/recorder.h, docs/RECORDING.md).
+struct RecordOptions {
+  std::string dir;  // the recording's folder; "" = no recording
+  // Recording stops (mapping goes on) before it would grow past this; 0 = no limit, bytes.
+  std::int64_t max_bytes = 8LL << 30;
+  int queue_frames = 16;    // frames waiting for the disk; more are dropped (counted)
+  int png_compression = 1;  // zlib level of the PNG frames, 0..9 (1: fast, 9: smallest)
+
+  void Check() const;  // throws OptionError
+};
+
 struct DaemonOptions {
   std::string state_dir = "/var/lib/edgecarve";  // snapshots, retired surface chunks
   LogOptions log;
@@ -190,6 +201,7 @@ struct DaemonOptions {
   SourceOptions sources;
   BudgetOptions budget;
   DebugOptions debug;
+  RecordOptions record;
   FrontendOptions frontend;
   CarverOptions carving;
 

@@ -18,3 +18,5 @@ if(EDGECARVE_MAN_ENABLED)
   add_dependencies(test_daemon_systemd_units man_pages)
 endif()
 edgecarve_add_test(NAME daemon/state SRCS state_test.cc LINK edgecarve_daemon)
+edgecarve_add_test(NAME daemon/recorder SRCS recorder_test.cc LINK edgecarve_daemon
+  LABELS threads)

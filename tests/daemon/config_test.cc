@@ -390,6 +390,7 @@ TEST(ConfigTest, SchemaCoversEveryModuleOption) {
       {daemon, "ExtrinsicOptions", "sources.vehicle_from_camera", {}},
       {daemon, "BudgetOptions", "budget", {}},
       {daemon, "DebugOptions", "debug", {}},
+      {daemon, "RecordOptions", "record", {}},
       {frontend, "FrontendOptions", "frontend", {}},
       {frontend, "EdgePointOptions", "frontend.edge_points", {}},
       {frontend, "CornerOptions", "frontend.corners", {}},

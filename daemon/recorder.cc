@@ -1,0 +1,145 @@
+#include "daemon/recorder.h"
+
+#include "core/common/log.h"
+
+namespace edgecarve {
+namespace {
+
+// A warning for the first drop of a kind, then one per this many.
+constexpr std::uint64_t kWarnEvery = 100;
+
+bool Warn(std::uint64_t count) { return count == 1 || count % kWarnEvery == 0; }
+
+}  // namespace
+
+Recorder::Recorder(const RecordOptions& options, std::unique_ptr<FrameRecordSink> sink,
+                   std::uint64_t bytes_at_start, std::string dir)
+    : options_(options), dir_(std::move(dir)), sink_(std::move(sink)) {
+  options_.Check();
+  counters_.bytes.store(bytes_at_start, std::memory_order_relaxed);
+}
+
+Recorder::~Recorder() { Finish(); }
+
+void Recorder::Start() {
+  thread_ = std::thread([this] { Run(); });
+}
+
+void Recorder::Offer(const Frame& frame, const Rigid3d& world_from_vehicle) {
+  const std::uint64_t offered = counters_.offered.fetch_add(1, std::memory_order_relaxed) + 1;
+  if (limit_reached_.load(std::memory_order_relaxed) || stopped_.load(std::memory_order_relaxed)) {
+    counters_.dropped_after_limit.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  std::unique_ptr<Slot> slot;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (queue_.size() >= static_cast<std::size_t>(options_.queue_frames)) {
+      const std::uint64_t dropped =
+          counters_.dropped_queue_full.fetch_add(1, std::memory_order_relaxed) + 1;
+      if (Warn(dropped)) {
+        EC_LOG(kWarning, "record")
+            << "the disk does not keep up: frame " << frame.sequence << " not recorded (" << dropped
+            << " of " << offered << " frames dropped so far); mapping is not affected";
+      }
+      return;
+    }
+    if (!free_.empty()) {
+      slot = std::move(free_.back());
+      free_.pop_back();
+    }
+  }
+  if (!slot) slot = std::make_unique<Slot>();
+  // The copy reuses the slot's pixel buffer: no allocation once warm.
+  slot->frame.time_ns = frame.time_ns;
+  slot->frame.sequence = frame.sequence;
+  slot->frame.image.width = frame.image.width;
+  slot->frame.image.height = frame.image.height;
+  slot->frame.image.pixels.assign(frame.image.pixels.begin(), frame.image.pixels.end());
+  slot->world_from_vehicle = world_from_vehicle;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.push_back(std::move(slot));
+    counters_.queue_depth.store(queue_.size(), std::memory_order_relaxed);
+  }
+  ready_.notify_one();
+}
+
+void Recorder::Finish() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    finish_ = true;
+  }
+  ready_.notify_one();
+  if (thread_.joinable()) thread_.join();
+  stopped_.store(true);
+}
+
+const char* Recorder::State() const {
+  if (limit_reached_.load()) return "limit_reached";
+  if (stopped_.load()) return "stopped";
+  return "recording";
+}
+
+nlohmann::json Recorder::Json() const {
+  nlohmann::json json;
+  const RecordCounters& from = counters_;
+  EDGECARVE_RECORD_FIELDS(EDGECARVE_STATS_JSON_ATOMIC)
+  json["dir"] = dir_;
+  json["state"] = State();
+  json["max_bytes"] = options_.max_bytes;
+  json["queue_frames"] = options_.queue_frames;
+  return json;
+}
+
+void Recorder::Run() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    ready_.wait(lock, [this] { return finish_ || !queue_.empty(); });
+    if (queue_.empty()) return;  // finish_ with nothing left
+    std::unique_ptr<Slot> slot = std::move(queue_.front());
+    queue_.pop_front();
+    counters_.queue_depth.store(queue_.size(), std::memory_order_relaxed);
+    lock.unlock();
+    Write(*slot);
+    lock.lock();
+    free_.push_back(std::move(slot));
+  }
+}
+
+void Recorder::Write(Slot& slot) {
+  if (limit_reached_.load(std::memory_order_relaxed)) {
+    counters_.dropped_after_limit.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  const std::uint64_t bytes = counters_.bytes.load(std::memory_order_relaxed);
+  // The next frame is about as large as the last one: stop before it would
+  // take the recording past the limit.
+  if (options_.max_bytes > 0 &&
+      bytes + last_frame_bytes_ > static_cast<std::uint64_t>(options_.max_bytes)) {
+    limit_reached_.store(true);
+    counters_.dropped_after_limit.fetch_add(1, std::memory_order_relaxed);
+    EC_LOG(kWarning, "record") << dir_ << ": max_bytes " << options_.max_bytes << " reached after "
+                               << counters_.recorded.load(std::memory_order_relaxed) << " frames ("
+                               << bytes << " bytes); recording stops, mapping "
+                               << "goes on";
+    return;
+  }
+  std::uint64_t added = 0;
+  const std::string failed = sink_->Append(slot.frame, slot.world_from_vehicle, &added);
+  if (!failed.empty()) {
+    const std::uint64_t n =
+        counters_.dropped_write_failed.fetch_add(1, std::memory_order_relaxed) + 1;
+    if (Warn(n)) {
+      EC_LOG(kWarning, "record") << "frame " << slot.frame.sequence << " not recorded: " << failed
+                                 << " (" << n << " write failures so far); mapping is not "
+                                 << "affected";
+    }
+    return;
+  }
+  last_frame_bytes_ = added;
+  counters_.bytes.fetch_add(added, std::memory_order_relaxed);
+  counters_.recorded.fetch_add(1, std::memory_order_relaxed);
+}
+
+}  // namespace edgecarve
