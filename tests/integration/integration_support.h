@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -155,6 +156,48 @@ inline std::vector<std::string> ReplayDaemonArgs(const std::filesystem::path& di
           (dir / "q.sock").string(),
           "--rate",
           rate};
+}
+
+// A PLY's bytes without its header's comment lines (origin, time, run...),
+// for comparing the meshes of two runs byte for byte.
+inline std::string PlyWithoutComments(const std::string& bytes) {
+  const std::size_t body = bytes.find("end_header\n");
+  if (body == std::string::npos) return bytes;
+  std::string out;
+  std::size_t at = 0;
+  while (at < body) {
+    const std::size_t end = bytes.find('\n', at) + 1;
+    if (bytes.compare(at, 8, "comment ") != 0) out.append(bytes, at, end - at);
+    at = end;
+  }
+  return out + bytes.substr(body);
+}
+
+// The frames a snapshot was made from ("comment edgecarve frames N"); -1 when absent.
+inline long long PlyFramesComment(const std::string& bytes) {
+  const std::string key = "comment edgecarve frames ";
+  const std::size_t at = bytes.find(key);
+  if (at == std::string::npos) return -1;
+  return std::atoll(bytes.c_str() + at + key.size());
+}
+
+// One replay of a recording (or drive) at --rate max --once with the
+// recording's own configuration when it has one, in `dir`; the final
+// snapshot's bytes (empty when the run failed, with the log in *log).
+inline std::string ReplayOnceAtMaxRate(const std::filesystem::path& drive,
+                                       const std::filesystem::path& dir, std::string* log) {
+  std::vector<std::string> args = {BuiltProgram("edgecarved").string()};
+  if (std::filesystem::exists(drive / "config.yaml")) {
+    args.insert(args.end(), {"--config", (drive / "config.yaml").string()});
+  }
+  args.insert(args.end(), {"--replay", drive.string(), "--state-dir", (dir / "state").string(),
+                           "--socket", (dir / "q.sock").string(), "--rate", "max", "--once"});
+  std::filesystem::create_directories(dir);
+  ChildProcess daemon(args, {}, dir / "replay.log");
+  const std::optional<int> code = daemon.Wait(240 * kNanosPerSecond);
+  *log = daemon.Log();
+  if (!code || *code != 0) return {};
+  return ReadFile(dir / "state" / "latest.ply");
 }
 
 // The shape of the fixtures that run edgecarved in replay mode on one

@@ -5,6 +5,9 @@
 // (sources.log_replay). Bad input is mixed into the logs and the DBC; the
 // camera vanishes mid-stream and comes back. The daemon must keep running,
 // count everything in its STATUS reply, and end with a manifold mesh.
+// Every run records what it processed (--record); the camera runs' recordings
+// are then replayed twice at --rate max: the same frames as the live run
+// processed, and byte-identical meshes.
 //
 // Timing: the test picks an epoch a few seconds ahead; the logs are shifted
 // so that the drive's first frame time maps to it, and the fake cameras
@@ -72,8 +75,11 @@ class LiveSourcesTest : public ::testing::Test {
             "--state-dir",
             (dir_ / "state").string(),
             "--socket",
-            Socket()};
+            Socket(),
+            "--record",
+            Recording().string()};
   }
+  fs::path Recording() const { return dir_ / "rec"; }
   nlohmann::json Query(const std::string& what) const {
     std::string out;
     const int rc = testing::RunCtl(Socket(), what + " 2>&1", &out);
@@ -149,6 +155,13 @@ class LiveSourcesTest : public ::testing::Test {
   RunEnd ExpectCameraRunEndAndStop(nlohmann::json& status, const nlohmann::json& stats,
                                    const testing::LogFiles& logs, const std::string& log,
                                    ChildProcess& daemon) const {
+    // The recorder kept up with a 5 Hz camera: every processed frame is in.
+    const nlohmann::json& record = stats["record"];
+    EXPECT_EQ(record["state"], "recording") << record.dump();
+    EXPECT_EQ(record["offered"], stats["frames"]["processed"]) << stats.dump();
+    EXPECT_EQ(record["recorded"], record["offered"]) << record.dump();
+    EXPECT_EQ(record["dropped_queue_full"], 0) << record.dump();
+    EXPECT_EQ(record["dropped_write_failed"], 0) << record.dump();
     EXPECT_EQ(status["inputs"]["camera"]["reconnects"].get<int>(), 1) << status.dump();
     EXPECT_NE(log.find("reconnected"), std::string::npos) << log;
     ExpectBadInputReported(status, logs, log);
@@ -158,7 +171,36 @@ class LiveSourcesTest : public ::testing::Test {
     end.live_triangles = status["mesh"]["triangles"].get<std::uint64_t>();
     end.triangles = StopAndCheckMesh(daemon);
     EXPECT_GT(end.triangles, 100u) << log;
+    ExpectRecordingReplaysTheRun(record);
     return end;
+  }
+  // The recording replayed twice at --rate max with its own configuration:
+  // the frames the live run processed (its final snapshot's count), and the
+  // same mesh bytes both times.
+  void ExpectRecordingReplaysTheRun(const nlohmann::json& record) const {
+    const long long live_frames =
+        testing::PlyFramesComment(testing::ReadFile(dir_ / "state" / "latest.ply"));
+    ASSERT_GT(live_frames, 0);
+    std::string meshes[2];
+    for (int i = 0; i < 2; ++i) {
+      const fs::path run = dir_ / ("replay" + std::to_string(i + 1));
+      std::string log;
+      meshes[i] = testing::ReplayOnceAtMaxRate(Recording(), run, &log);
+      ASSERT_FALSE(meshes[i].empty()) << log;
+      EXPECT_NE(log.find("replaying edgecarved recording"), std::string::npos) << log;
+      EXPECT_EQ(testing::PlyFramesComment(meshes[i]), live_frames) << log;
+    }
+    EXPECT_TRUE(testing::PlyWithoutComments(meshes[0]) == testing::PlyWithoutComments(meshes[1]))
+        << "two replays of one recording gave different meshes";
+    const auto recorded = record["recorded"].get<std::uint64_t>();
+    const auto bytes = record["bytes"].get<std::uint64_t>();
+    std::printf(
+        "recording: %llu frames, %llu bytes (%.0f bytes a frame, %.0f bytes a second at "
+        "%g Hz); replayed twice: %lld frames, identical meshes\n",
+        static_cast<unsigned long long>(recorded), static_cast<unsigned long long>(bytes),
+        recorded > 0 ? static_cast<double>(bytes) / static_cast<double>(recorded) : 0.0,
+        recorded > 0 ? static_cast<double>(bytes) / static_cast<double>(recorded) * kFps : 0.0,
+        kFps, live_frames);
   }
   // SIGTERM, exit 0, final snapshot parses and is a 2-manifold; its triangles.
   std::size_t StopAndCheckMesh(ChildProcess& daemon) const {
@@ -417,6 +459,9 @@ TEST_F(LiveSourcesTest, UnusableDbcMappingFallsBackToGnssAndKeepsRunning) {
   EXPECT_EQ(resumed["origin"], first_origin) << "the map's origin is kept";
   EXPECT_NE(again.Log().find("is kept; the configured origin is not used"), std::string::npos)
       << again.Log();
+  // The restart does not write into the first run's recording.
+  EXPECT_EQ(resumed["record"]["dir"], Recording().string() + "-2") << resumed.dump();
+  EXPECT_TRUE(fs::exists(Recording() / "recording.txt"));
   again.Signal(SIGTERM);
   const std::optional<int> code2 = again.Wait(30 * kSecond);
   ASSERT_TRUE(code2.has_value());
