@@ -209,6 +209,14 @@ void DaemonImpl::PrintSummary(const std::optional<SnapshotEvent>& final_snapshot
                            << (wall > 0 ? sensor / wall : 0.0) << "x, mean frame "
                            << c.frame_total.MeanMs() << " ms (front-end " << c.frontend.MeanMs()
                            << " ms, back-end " << c.backend.MeanMs() << " ms)";
+  if (recorder_) {
+    const RecordCounters& r = recorder_->Counters();
+    EC_LOG(kInfo, "summary") << "recorded " << r.recorded.load() << " of " << r.offered.load()
+                             << " frames, " << r.bytes.load() << " bytes (dropped: queue full "
+                             << r.dropped_queue_full.load() << ", write failed "
+                             << r.dropped_write_failed.load() << ", after the limit "
+                             << r.dropped_after_limit.load() << "), " << recorder_->State();
+  }
   if (final_snapshot) {
     EC_LOG(kInfo, "summary") << "mesh " << final_snapshot->path.string() << " (also "
                              << snapshots_->LatestPath().string() << ")";

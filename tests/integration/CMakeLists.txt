@@ -5,6 +5,10 @@ edgecarve_target_defaults(edgecarve_integration_support)
 edgecarve_add_test(NAME integration/daemon_replay SRCS daemon_replay_test.cc
   LINK edgecarve_integration_support edgecarve_mesh nlohmann_json::nlohmann_json
   LABELS integration TIMEOUT 300)
+edgecarve_add_test(NAME integration/daemon_record SRCS daemon_record_test.cc
+  LINK edgecarve_integration_support edgecarve_mesh edgecarve_replay
+  LABELS integration TIMEOUT 300)
+add_dependencies(test_integration_daemon_record edgecarved edgecarve-sim)
 edgecarve_add_test(NAME integration/daemon_notify SRCS notify_test.cc
   LINK edgecarve_integration_support LABELS integration TIMEOUT 120)
 add_dependencies(test_integration_daemon_replay edgecarved edgecarvectl edgecarve-sim)
