@@ -1,5 +1,8 @@
 #include "daemon/recorder.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include "core/common/log.h"
 
 namespace edgecarve {
@@ -93,6 +96,10 @@ nlohmann::json Recorder::Json() const {
 }
 
 void Recorder::Run() {
+  // Recording is background work, below the core and the drivers (as the
+  // snapshots): on a busy computer its queue fills and drops frames instead
+  // of taking CPU from mapping.
+  setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
     ready_.wait(lock, [this] { return finish_ || !queue_.empty(); });

@@ -9,7 +9,7 @@
 // full, I/O error) is dropped and counted too; later frames are tried again.
 // When the recording has reached max_bytes, recording stops for good
 // (logged, STATUS record.state "limit_reached"); mapping goes on.
-// Threading: Offer() from the core thread; the recorder thread owns the
+// Threading: Offer() from the core thread; the recorder thread (nice 10) owns the
 // sink; Stats()/Json() from any thread (atomics); Start/Finish from the
 // daemon's main thread. Queue and slots are under mutex_, held only to
 // move a slot, never while copying pixels or writing.

@@ -126,7 +126,9 @@ TEST_F(DaemonRecordTest, FullDiskDropsAndCountsFramesAndTheMapIsUnchanged) {
   } unmount{disk};
   std::string plain_log, full_log;
   const std::string plain = Run("plain", {}, "", &plain_log);
-  const std::string full = Run("full", disk / "rec", "", &full_log);
+  // Every frame reaches the writer (a queue longer than the drive), so the
+  // disk, not the recorder thread's share of the CPU, decides what is lost.
+  const std::string full = Run("full", disk / "rec", "record: {queue_frames: 64}\n", &full_log);
   ASSERT_FALSE(plain.empty()) << plain_log;
   ASSERT_FALSE(full.empty()) << full_log;
   // The core processed the same frames into the same map.
