@@ -202,8 +202,9 @@ const std::vector<ConfigKeyText>& ConfigKeyTexts() {
 
       // Recording (daemon/recorder.h, docs/RECORDING.md).
       {"record.dir", "",
-       "Record every frame the core processes, with the pose it used, the calibration and this "
-       "configuration, into this folder, which edgecarved --replay reads (docs/RECORDING.md). "
+       "Record every frame the core processes, with the pose it used, the calibration, this "
+       "configuration and the raw CAN frames and GNSS lines of live pose inputs, into this "
+       "folder, which edgecarved --replay reads (docs/RECORDING.md). "
        "Empty = no recording. A folder that already holds a recording is kept; the run records "
        "into DIR-2 (DIR-3, ...) instead. The command line option --record replaces it."},
       {"record.max_bytes", "bytes",
@@ -213,6 +214,9 @@ const std::vector<ConfigKeyText>& ConfigKeyTexts() {
        "Frames waiting for the recorder thread (1 to 1024); when the disk does not keep up, "
        "further frames are not recorded (counted in STATS record.dropped_queue_full), the core "
        "never waits."},
+      {"record.queue_lines", "",
+       "Raw CAN frames and GNSS lines waiting for the recorder thread (16 to 1000000); further "
+       "lines are not recorded (counted in STATS record.lines_dropped)."},
       {"record.png_compression", "",
        "zlib level of the recorded PNG frames, 0 to 9 (1: fast; 9: smallest and slowest)."},
 

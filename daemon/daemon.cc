@@ -224,7 +224,18 @@ void DaemonImpl::OpenRecorder(const RecordingHeader& header) {
 }
 
 void DaemonImpl::OpenLiveSources() {
-  live_ = std::make_unique<LiveSources>(edgecarve::OpenLiveSources(options_.sources));
+  // The raw inputs go to the recorder, which exists before the pose thread
+  // reads anything (Setup creates it, Run starts the threads).
+  RawInputTaps taps;
+  if (!options_.record.dir.empty()) {
+    taps.can = [this](std::string line) {
+      if (recorder_) recorder_->OfferLine(RawLog::kCan, std::move(line));
+    };
+    taps.gnss = [this](std::string line) {
+      if (recorder_) recorder_->OfferLine(RawLog::kGnss, std::move(line));
+    };
+  }
+  live_ = std::make_unique<LiveSources>(edgecarve::OpenLiveSources(options_.sources, taps));
   camera_ = std::move(live_->camera);
   pose_sources_.push_back(std::move(live_->poses));
 }

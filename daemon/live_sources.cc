@@ -57,22 +57,55 @@ DurationNs LogShift(const SourceOptions& o, const GnssBackend* gnss, const CanBa
 }
 
 std::unique_ptr<GnssFixStream> MakeGnss(const LiveGnssOptions& gnss, const GnssBackend* backend,
-                                        LogReplayTiming timing) {
+                                        LogReplayTiming timing, const RawInputTaps& taps) {
   if (backend == nullptr) return nullptr;
-  return backend->open(*gnss.backends.Find(gnss.driver), timing);
+  auto stream = backend->open(*gnss.backends.Find(gnss.driver), timing);
+  if (taps.gnss) {
+    stream->SetLineTap([tap = taps.gnss](const std::string& line) { tap(line + "\n"); });
+  }
+  return stream;
 }
 
 std::unique_ptr<PoseSource> GnssOnly(const LiveGnssOptions& gnss, const GnssBackend* backend,
-                                     LogReplayTiming timing) {
+                                     LogReplayTiming timing, const RawInputTaps& taps) {
   GnssPoseOptions pose_options;
   pose_options.origin = OriginOf(gnss);
   pose_options.min_speed_for_course_mps = gnss.min_speed_for_course_mps;
-  return std::make_unique<GnssPoseSource>(MakeGnss(gnss, backend, timing), pose_options);
+  return std::make_unique<GnssPoseSource>(MakeGnss(gnss, backend, timing, taps), pose_options);
 }
+
+// A CAN input whose frames also go to a tap as candump -l lines. The
+// interface is written as "can0": the log replay reads every interface by
+// default, and the frames of one recording come from one input.
+class TappedCanInput final : public CanFrameInput {
+ public:
+  TappedCanInput(std::unique_ptr<CanFrameInput> inner, std::function<void(std::string)> tap)
+      : inner_(std::move(inner)), tap_(std::move(tap)) {}
+  std::string Name() const override { return inner_->Name(); }
+  std::string Open() override { return inner_->Open(); }
+  void Close() override { inner_->Close(); }
+  ReadStatus Next(CanFrame* frame, DurationNs timeout_ns) override {
+    const ReadStatus status = inner_->Next(frame, timeout_ns);
+    if (status == ReadStatus::kOk) {
+      char time[48];
+      std::snprintf(time, sizeof time, "(%lld.%06lld) can0 ",
+                    static_cast<long long>(frame->time_ns / kNanosPerSecond),
+                    static_cast<long long>(frame->time_ns % kNanosPerSecond / 1000));
+      tap_(time + FormatCanFrame(*frame) + "\n");
+    }
+    return status;
+  }
+  int PollFd() const override { return inner_->PollFd(); }
+  std::uint64_t BadInput() const override { return inner_->BadInput(); }
+
+ private:
+  std::unique_ptr<CanFrameInput> inner_;
+  std::function<void(std::string)> tap_;
+};
 
 }  // namespace
 
-LiveSources OpenLiveSources(const SourceOptions& options) {
+LiveSources OpenLiveSources(const SourceOptions& options, const RawInputTaps& taps) {
   const BackendRegistry& registry = BuiltInBackends();
   LiveSources live;
   const LiveCameraOptions& camera = options.camera;
@@ -114,9 +147,13 @@ LiveSources OpenLiveSources(const SourceOptions& options) {
     fused.can = can.odometry;
     fused.lenient_dbc = can.lenient_dbc;
     try {
-      auto source = std::make_unique<FusedPoseSource>(
-          MakeGnss(gnss, gnss_backend, timing),
-          can_backend->open(*can.backends.Find(can.driver), timing), fused);
+      std::unique_ptr<CanFrameInput> can_input =
+          can_backend->open(*can.backends.Find(can.driver), timing);
+      if (taps.can) {
+        can_input = std::make_unique<TappedCanInput>(std::move(can_input), taps.can);
+      }
+      auto source = std::make_unique<FusedPoseSource>(MakeGnss(gnss, gnss_backend, timing, taps),
+                                                      std::move(can_input), fused);
       live.fused = source.get();
       live.poses = std::move(source);
     } catch (const InputError& e) {
@@ -126,7 +163,7 @@ LiveSources OpenLiveSources(const SourceOptions& options) {
                                 << "; poses from GNSS alone";
     }
   }
-  if (!live.poses) live.poses = GnssOnly(gnss, gnss_backend, timing);
+  if (!live.poses) live.poses = GnssOnly(gnss, gnss_backend, timing, taps);
   live.camera_view = live.camera.get();
   live.poses_view = live.poses.get();
   EC_LOG(kInfo, "sources") << "live camera " << live.camera->Name() << ", poses "

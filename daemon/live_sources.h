@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -41,8 +42,15 @@ struct LiveSources {
   bool log_paced = true;
 };
 
+// Where the raw inputs go as they are read, for a recording (empty: nowhere).
+// Called on the pose thread; must not block.
+struct RawInputTaps {
+  std::function<void(std::string line)> can;   // candump -l lines
+  std::function<void(std::string line)> gnss;  // NMEA sentences or gpsd JSON, as read
+};
+
 // Throws InputError naming the device or file for anything that cannot be built.
-LiveSources OpenLiveSources(const SourceOptions& options);
+LiveSources OpenLiveSources(const SourceOptions& options, const RawInputTaps& taps = {});
 
 // Per-input counters for STATUS and STATS ("inputs").
 nlohmann::json LiveSourceDetails(const LiveSources& live);

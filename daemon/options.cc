@@ -198,6 +198,9 @@ void RecordOptions::Check() const {
   if (queue_frames < 1 || queue_frames > 1024) {
     throw BadOption("queue_frames", queue_frames, "must be in [1, 1024]");
   }
+  if (queue_lines < 16 || queue_lines > 1000000) {
+    throw BadOption("queue_lines", queue_lines, "must be in [16, 1000000]");
+  }
   if (png_compression < 0 || png_compression > 9) {
     throw BadOption("png_compression", png_compression, "must be in [0, 9]");
   }

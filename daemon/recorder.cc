@@ -68,6 +68,63 @@ void Recorder::Offer(const Frame& frame, const Rigid3d& world_from_vehicle) {
   ready_.notify_one();
 }
 
+void Recorder::OfferLine(RawLog log, std::string line) {
+  if (limit_reached_.load(std::memory_order_relaxed) || stopped_.load(std::memory_order_relaxed)) {
+    counters_.lines_dropped.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (lines_.size() >= static_cast<std::size_t>(options_.queue_lines)) {
+      const std::uint64_t dropped =
+          counters_.lines_dropped.fetch_add(1, std::memory_order_relaxed) + 1;
+      if (Warn(dropped)) {
+        EC_LOG(kWarning, "record") << "the disk does not keep up: raw " << RawLogFile(log)
+                                   << " line not recorded (" << dropped << " dropped so far)";
+      }
+      return;
+    }
+    lines_.emplace_back(log, std::move(line));
+  }
+  ready_.notify_one();
+}
+
+void Recorder::WriteLines(std::unique_lock<std::mutex>& lock) {
+  std::deque<std::pair<RawLog, std::string>> lines;
+  lines.swap(lines_);
+  lock.unlock();
+  for (RawLog log : {RawLog::kCan, RawLog::kGnss}) {
+    std::string batch;
+    std::uint64_t count = 0;
+    for (const auto& [which, line] : lines) {
+      if (which != log) continue;
+      batch += line;
+      ++count;
+    }
+    if (count == 0) continue;
+    const std::uint64_t bytes = counters_.bytes.load(std::memory_order_relaxed);
+    if (limit_reached_.load(std::memory_order_relaxed) ||
+        (options_.max_bytes > 0 &&
+         bytes + batch.size() > static_cast<std::uint64_t>(options_.max_bytes))) {
+      counters_.lines_dropped.fetch_add(count, std::memory_order_relaxed);
+      continue;
+    }
+    std::uint64_t added = 0;
+    const std::string failed = sink_->AppendLines(log, batch, &added);
+    if (!failed.empty()) {
+      const std::uint64_t before =
+          counters_.lines_dropped.fetch_add(count, std::memory_order_relaxed);
+      if (before == 0 || (before + count) / kWarnEvery != before / kWarnEvery) {
+        EC_LOG(kWarning, "record") << count << " raw lines not recorded: " << failed;
+      }
+      continue;
+    }
+    counters_.bytes.fetch_add(added, std::memory_order_relaxed);
+    counters_.lines_recorded.fetch_add(count, std::memory_order_relaxed);
+  }
+  lock.lock();
+}
+
 void Recorder::Finish() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -92,6 +149,7 @@ nlohmann::json Recorder::Json() const {
   json["state"] = State();
   json["max_bytes"] = options_.max_bytes;
   json["queue_frames"] = options_.queue_frames;
+  json["queue_lines"] = options_.queue_lines;
   return json;
 }
 
@@ -102,8 +160,12 @@ void Recorder::Run() {
   setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
-    ready_.wait(lock, [this] { return finish_ || !queue_.empty(); });
-    if (queue_.empty()) return;  // finish_ with nothing left
+    ready_.wait(lock, [this] { return finish_ || !queue_.empty() || !lines_.empty(); });
+    if (!lines_.empty()) WriteLines(lock);  // small: before the next frame
+    if (queue_.empty()) {
+      if (finish_ && lines_.empty()) return;  // everything queued is written
+      continue;
+    }
     std::unique_ptr<Slot> slot = std::move(queue_.front());
     queue_.pop_front();
     counters_.queue_depth.store(queue_.size(), std::memory_order_relaxed);

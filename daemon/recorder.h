@@ -1,6 +1,8 @@
 // The recorder: every frame the core processed, with the vehicle pose the
 // core used for it, written to a recording (drivers/replay/recording.h) on
-// the recorder's own thread, so that the drive can be replayed bit for bit.
+// the recorder's own thread, so that the drive can be replayed bit for bit;
+// and the raw CAN frames and GNSS lines the pose source read (OfferLine,
+// from the pose thread), which the log replay backends can read again.
 //
 // Full policy: the core hands a frame over with Offer(), which copies it
 // into a free slot of a bounded queue (RecordOptions::queue_frames) and
@@ -41,7 +43,10 @@ namespace edgecarve {
     "frames dropped because writing them failed (disk full, I/O error)")                         \
   X(std::uint64_t, dropped_after_limit, kSum, "frames not recorded after max_bytes was reached") \
   X(std::uint64_t, bytes, kSum, "bytes in the recording (images, index, header, configuration)") \
-  X(std::uint64_t, queue_depth, kState, "frames waiting for the recorder thread")
+  X(std::uint64_t, queue_depth, kState, "frames waiting for the recorder thread")                \
+  X(std::uint64_t, lines_recorded, kSum, "raw CAN and GNSS lines written (can.log, gnss.log)")   \
+  X(std::uint64_t, lines_dropped, kSum,                                                          \
+    "raw lines dropped: their queue was full, their write failed, or after max_bytes")
 
 struct RecordCounters {
   EDGECARVE_RECORD_FIELDS(EDGECARVE_STATS_ATOMIC)
@@ -60,6 +65,9 @@ class Recorder {
   void Start();
   // Core thread: queue a copy of the frame, or drop it (counted).
   void Offer(const Frame& frame, const Rigid3d& world_from_vehicle);
+  // Pose thread: queue one raw input line (with its newline), or drop it
+  // (counted) when RecordOptions::queue_lines wait.
+  void OfferLine(RawLog log, std::string line);
   // Writes what is queued, then ends the thread (the core has stopped).
   void Finish();
 
@@ -75,6 +83,9 @@ class Recorder {
   };
   void Run();
   void Write(Slot& slot);
+  // Writes the queued lines, one batch per log; recorder thread, mutex_ held
+  // on entry and exit (released while writing).
+  void WriteLines(std::unique_lock<std::mutex>& lock);
 
   const RecordOptions options_;
   const std::string dir_;
@@ -90,6 +101,7 @@ class Recorder {
   // Slots to reuse with their pixel buffers; at most queue_frames + 1 exist
   // (the queue and the one being written).
   std::vector<std::unique_ptr<Slot>> free_;
+  std::deque<std::pair<RawLog, std::string>> lines_;
   bool finish_ = false;
   std::thread thread_;
 };

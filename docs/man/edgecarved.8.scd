@@ -59,8 +59,8 @@ key in *edgecarved.yaml*(5). The options override the file.
 
 *--record* _DIR_
 	Record every frame the daemon processes, with the vehicle pose it used,
-	the calibration and the effective configuration, into _DIR_ (the
-	*record.dir* key); *--replay* _DIR_ replays it bit for bit. Recording
+	the calibration, the effective configuration and the raw CAN frames and
+	GNSS lines of live pose inputs, into _DIR_ (the *record.dir* key); *--replay* _DIR_ replays it bit for bit. Recording
 	runs on its own thread and never slows mapping: frames the disk cannot
 	take are dropped and counted (*record* in STATUS and STATS), and
 	recording stops at *record.max_bytes*. A _DIR_ that already holds a

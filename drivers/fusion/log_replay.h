@@ -92,6 +92,7 @@ class ReplayedNmeaLogStream final : public GnssFixStream {
   ReadStatus Next(GnssFix* fix, DurationNs timeout_ns) override;
   int PollFd() const override { return timing_.pace ? pacer_.Fd() : -1; }
   std::uint64_t BadInput() const override { return inner_.BadInput(); }
+  void SetLineTap(LineTap tap) override { inner_.SetLineTap(std::move(tap)); }
   const NmeaCounters& Counters() const { return inner_.Counters(); }
 
  private:

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -31,6 +32,11 @@ class GnssFixStream {
   virtual int PollFd() const = 0;
   // Corrupt or unusable input skipped so far.
   virtual std::uint64_t BadInput() const = 0;
+  // Receives every input line as read (NMEA sentences, gpsd JSON), on the
+  // stream's thread, e.g. to record the raw input; must not block. Streams
+  // without lines ignore it.
+  using LineTap = std::function<void(const std::string& line)>;
+  virtual void SetLineTap(LineTap /*tap*/) {}
 };
 
 // What the line-based streams (NMEA serial, gpsd) share: the descriptor,
@@ -41,6 +47,7 @@ class LineFixStream : public GnssFixStream {
   ~LineFixStream() override;
   void Close() override;
   int PollFd() const override { return fd_; }
+  void SetLineTap(LineTap tap) override { tap_ = std::move(tap); }
 
  protected:
   explicit LineFixStream(std::size_t max_line_bytes) : reader_{-1, max_line_bytes} {}
@@ -55,6 +62,7 @@ class LineFixStream : public GnssFixStream {
 
   int fd_ = -1;
   FdLineReader reader_;
+  LineTap tap_;
 
  private:
   ReadStatus Failed(ReadStatus st);
@@ -72,6 +80,7 @@ ReadStatus LineFixStream::ReadFix(DurationNs timeout_ns, bool end_is_loss, OnLin
       return Failed(st);
     }
     if (st != ReadStatus::kOk) return st;
+    if (tap_) tap_(line);
     if (on_line(line)) return ReadStatus::kOk;
   }
 }

@@ -100,6 +100,8 @@ class RecordingDataset final : public ReplayDataset {
 
 }  // namespace
 
+const char* RawLogFile(RawLog log) { return log == RawLog::kCan ? "can.log" : "gnss.log"; }
+
 std::string FormatRecordingHeader(const RecordingHeader& h) {
   std::string out = std::string("format: ") + kRecordingFormat + "\n";
   out += "image_size: " + std::to_string(h.intrinsics.width) + " " +
@@ -283,6 +285,38 @@ RecordingWriter::RecordingWriter(const fs::path& dir, const RecordingHeader& hea
 
 RecordingWriter::~RecordingWriter() {
   if (index_fd_ >= 0) close(index_fd_);
+  for (const LogFile& log : logs_) {
+    if (log.fd >= 0) close(log.fd);
+  }
+}
+
+std::string RecordingWriter::AppendLines(RawLog which, const std::string& lines,
+                                         std::uint64_t* bytes) {
+  *bytes = 0;
+  LogFile& log = logs_[static_cast<int>(which)];
+  const fs::path path = dir_ / RawLogFile(which);
+  if (log.fd < 0) {
+    log.fd = open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0644);
+    if (log.fd < 0) return path.string() + ": open: " + ErrnoText(errno);
+  }
+  std::size_t done = 0;
+  while (done < lines.size()) {
+    const ssize_t n = write(log.fd, lines.data() + done, lines.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int why = n < 0 ? errno : ENOSPC;
+      // Whole lines only: the log is cut back to where this batch began.
+      if (ftruncate(log.fd, static_cast<off_t>(log.size)) != 0) {
+        EC_LOG(kError, "record") << path.string()
+                                 << ": cannot cut back a partial batch: " << ErrnoText(errno);
+      }
+      return path.string() + ": write: " + ErrnoText(why);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  log.size += lines.size();
+  *bytes = lines.size();
+  return {};
 }
 
 std::string RecordingWriter::Append(const Frame& frame, const Rigid3d& world_from_vehicle,

@@ -11,6 +11,8 @@
 //   DIR/frames.txt      the index, one line per frame the core processed:
 //                       "<time_ns> <sequence> <image> <world_from_vehicle 3x4>"
 //   DIR/images/NNNNNNNN.png   the frame, 8-bit grey PNG (lossless)
+//   DIR/can.log         the raw CAN frames in candump -l format (live runs with CAN)
+//   DIR/gnss.log        the raw GNSS lines: NMEA sentences, or gpsd JSON
 //
 // A frame's line is appended only once its PNG is complete, in one write(),
 // and cut back when that write fails, so a killed or starved recorder
@@ -38,6 +40,10 @@ inline constexpr const char* kRecordingIndexFile = "frames.txt";
 inline constexpr const char* kRecordingConfigFile = "config.yaml";
 inline constexpr const char* kRecordingImageDir = "images";
 inline constexpr const char* kRecordingFormat = "edgecarve-recording 1";
+
+// The raw input logs of a recording.
+enum class RawLog { kCan, kGnss };
+const char* RawLogFile(RawLog log);  // "can.log", "gnss.log"
 
 struct RecordingHeader {
   PinholeIntrinsics intrinsics;  // width and height are the recorded image size
@@ -88,6 +94,9 @@ class FrameRecordSink {
   // added to the recording.
   virtual std::string Append(const Frame& frame, const Rigid3d& world_from_vehicle,
                              std::uint64_t* bytes) = 0;
+  // Appends whole lines (each with its newline) to a raw log; "" or why
+  // not (the log is then as before the call). *bytes: bytes added.
+  virtual std::string AppendLines(RawLog log, const std::string& lines, std::uint64_t* bytes) = 0;
 };
 
 // Writes the layout above with POSIX calls (errno reported per call).
@@ -106,6 +115,7 @@ class RecordingWriter final : public FrameRecordSink {
 
   std::string Append(const Frame& frame, const Rigid3d& world_from_vehicle,
                      std::uint64_t* bytes) override;
+  std::string AppendLines(RawLog log, const std::string& lines, std::uint64_t* bytes) override;
 
   const std::filesystem::path& Dir() const { return dir_; }
   std::uint64_t BytesAtStart() const { return bytes_at_start_; }  // header + configuration
@@ -117,6 +127,11 @@ class RecordingWriter final : public FrameRecordSink {
   std::uint64_t index_size_ = 0;  // bytes of complete lines in frames.txt
   std::uint64_t next_image_ = 0;
   std::uint64_t bytes_at_start_ = 0;
+  struct LogFile {
+    int fd = -1;  // opened at the first line
+    std::uint64_t size = 0;
+  };
+  LogFile logs_[2];  // by RawLog
 };
 
 // `dir` when it holds no recording yet, else the first of dir-2, dir-3, ...

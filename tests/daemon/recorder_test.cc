@@ -48,6 +48,14 @@ class FakeSink final : public FrameRecordSink {
     *bytes = bytes_per_frame;
     return {};
   }
+  std::string AppendLines(RawLog log, const std::string& text, std::uint64_t* bytes) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    *bytes = 0;
+    if (fail_lines) return "test: write: No space left on device";
+    (log == RawLog::kCan ? can : gnss) += text;
+    *bytes = text.size();
+    return {};
+  }
   void WaitEntered(int n) {
     std::unique_lock<std::mutex> lock(mutex);
     changed.wait(lock, [&] { return entered >= n; });
@@ -66,6 +74,8 @@ class FakeSink final : public FrameRecordSink {
   std::uint64_t bytes_per_frame = 1000;
   std::vector<Frame> frames;
   std::vector<Rigid3d> poses;
+  bool fail_lines = false;
+  std::string can, gnss;
 };
 
 RecordOptions Options(int queue_frames, std::int64_t max_bytes) {
@@ -144,6 +154,44 @@ TEST(Recorder, MaxBytesStopsTheRecordingBeforeItPassesTheLimit) {
   EXPECT_EQ(c.dropped_after_limit.load(), 8u);
 }
 
+// Raw lines from the pose thread go to their logs in order, bounded by
+// queue_lines while the disk is blocked; failed batches are counted.
+TEST(Recorder, RawLinesAreWrittenInOrderAndDroppedWhenTheirQueueIsFull) {
+  auto owned = std::make_unique<FakeSink>();
+  FakeSink* sink = owned.get();
+  sink->hold = true;
+  RecordOptions options = Options(4, 0);
+  options.queue_lines = 16;
+  Recorder recorder(options, std::move(owned), 0, "test");
+  recorder.Start();
+  recorder.Offer(MakeFrame(0), Pose(0));
+  sink->WaitEntered(1);  // the recorder thread is stuck writing frame 0
+  std::string expected_can, expected_gnss;
+  for (int i = 0; i < 30; ++i) {  // 16 fit, 14 are dropped
+    const std::string can =
+        "(1.0000" + std::to_string(i % 10) + "0) can0 1A0#0" + std::to_string(i % 10) + "\n";
+    const std::string gnss = "$GPGGA," + std::to_string(i) + "\n";
+    recorder.OfferLine(i % 2 == 0 ? RawLog::kCan : RawLog::kGnss, i % 2 == 0 ? can : gnss);
+    if (i < 16) (i % 2 == 0 ? expected_can : expected_gnss) += i % 2 == 0 ? can : gnss;
+  }
+  EXPECT_EQ(recorder.Counters().lines_dropped.load(), 14u);
+  sink->Release();
+  recorder.Finish();
+  EXPECT_EQ(recorder.Counters().lines_recorded.load(), 16u);
+  EXPECT_EQ(sink->can, expected_can);
+  EXPECT_EQ(sink->gnss, expected_gnss);
+  EXPECT_EQ(recorder.Counters().bytes.load(), 1000u + expected_can.size() + expected_gnss.size());
+
+  auto failing = std::make_unique<FakeSink>();
+  failing->fail_lines = true;
+  Recorder broken(Options(4, 0), std::move(failing), 0, "test");
+  broken.Start();
+  for (int i = 0; i < 5; ++i) broken.OfferLine(RawLog::kCan, "(1.000000) can0 1A0#00\n");
+  broken.Finish();
+  EXPECT_EQ(broken.Counters().lines_dropped.load(), 5u);
+  EXPECT_EQ(broken.Counters().lines_recorded.load(), 0u);
+}
+
 TEST(Recorder, OptionsAreChecked) {
   RecordOptions o;
   o.queue_frames = 0;
@@ -153,6 +201,9 @@ TEST(Recorder, OptionsAreChecked) {
   EXPECT_THROW(o.Check(), OptionError);
   o = RecordOptions();
   o.png_compression = 10;
+  EXPECT_THROW(o.Check(), OptionError);
+  o = RecordOptions();
+  o.queue_lines = 8;
   EXPECT_THROW(o.Check(), OptionError);
   EXPECT_NO_THROW(RecordOptions().Check());
 }

@@ -30,6 +30,7 @@
 #include <fstream>
 #include <thread>
 
+#include "drivers/can/candump_log.h"
 #include "tests/common/private_network.h"
 #include "tests/common/test_support.h"
 #include "tests/integration/daemon_process.h"
@@ -172,7 +173,46 @@ class LiveSourcesTest : public ::testing::Test {
     end.triangles = StopAndCheckMesh(daemon);
     EXPECT_GT(end.triangles, 100u) << log;
     ExpectRecordingReplaysTheRun(record);
+    ExpectRawLogsRecorded(status, logs);
     return end;
+  }
+  // The raw inputs are in the recording as read: every CAN frame of the
+  // candump log (on the daemon clock: shifted, to the microsecond) and every
+  // line of the NMEA log, corrupt ones included.
+  void ExpectRawLogsRecorded(const nlohmann::json& status, const testing::LogFiles& logs) const {
+    const auto shift = status["inputs"]["log_replay"]["shift_ns"].get<std::int64_t>();
+    std::vector<CandumpLine> input, recorded;
+    CandumpLine line;
+    for (CandumpLogReader reader(logs.candump); reader.Next(&line);) input.push_back(line);
+    ASSERT_TRUE(fs::exists(Recording() / "can.log"));
+    CandumpLogReader reader(Recording() / "can.log");
+    while (reader.Next(&line)) recorded.push_back(line);
+    EXPECT_EQ(reader.BadLines(), 0u);
+    ASSERT_EQ(recorded.size(), input.size());
+    for (std::size_t i = 0; i < input.size(); ++i) {
+      const CanFrame& a = input[i].frame;
+      const CanFrame& b = recorded[i].frame;
+      ASSERT_EQ(b.time_ns, (a.time_ns + shift) / 1000 * 1000) << i;
+      ASSERT_EQ(b.id, a.id) << i;
+      ASSERT_EQ(b.len, a.len) << i;
+      ASSERT_TRUE(std::equal(a.data.begin(), a.data.begin() + a.len, b.data.begin())) << i;
+    }
+    auto lines = [](const fs::path& path) {
+      std::ifstream in(path);
+      std::vector<std::string> out;
+      for (std::string l; std::getline(in, l);) {
+        if (!l.empty() && l.back() == '\r') l.pop_back();
+        out.push_back(l);
+      }
+      return out;
+    };
+    const std::vector<std::string> nmea = lines(logs.nmea);
+    EXPECT_GT(nmea.size(), static_cast<std::size_t>(kFrames));
+    EXPECT_EQ(lines(Recording() / "gnss.log"), nmea);
+    std::printf(
+        "raw logs: %zu CAN frames (%llu bytes), %zu NMEA lines (%llu bytes)\n", recorded.size(),
+        static_cast<unsigned long long>(fs::file_size(Recording() / "can.log")), nmea.size(),
+        static_cast<unsigned long long>(fs::file_size(Recording() / "gnss.log")));
   }
   // The recording replayed twice at --rate max with its own configuration:
   // the frames the live run processed (its final snapshot's count), and the
