@@ -229,9 +229,11 @@ RecordingIndex ReadRecordingIndex(const fs::path& path) {
     start = end + 1;
     try {
       RecordedFrame f = ParseRecordedFrame(line, where);
-      if (!index.frames.empty() && f.time_ns <= index.frames.back().time_ns) {
+      // Equal times are kept: a camera may stamp two frames alike, and the
+      // core processed both (each gets the pose of that time).
+      if (!index.frames.empty() && f.time_ns < index.frames.back().time_ns) {
         throw InputError(where, "time " + std::to_string(f.time_ns) +
-                                    " does not follow the previous frame's " +
+                                    " is before the previous frame's " +
                                     std::to_string(index.frames.back().time_ns));
       }
       index.frames.push_back(std::move(f));

@@ -72,7 +72,7 @@ RecordedFrame ParseRecordedFrame(const std::string& line, const std::string& whe
 struct RecordingIndex {
   std::vector<RecordedFrame> frames;
   // "frames.txt:N: ..." for each line skipped: malformed lines, times that
-  // do not increase, and a truncated last line (no newline).
+  // go back, and a truncated last line (no newline).
   std::vector<std::string> skipped;
 };
 // Throws InputError when the index cannot be read.

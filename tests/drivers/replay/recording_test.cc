@@ -140,10 +140,12 @@ TEST(Recording, TruncatedLastLineAndBadLinesAreSkippedWithFileLine) {
     at = nl + 1;
   }
   ASSERT_EQ(lines.size(), 4u);
-  // Line 2 loses a pose number, a garbage line 3 is inserted, line 4 repeats
-  // line 1's time, and the last line is cut in the middle (a kill mid-write).
+  // Line 2 loses a pose number, a garbage line 3 is inserted, line 4 is a
+  // frame from before line 1, and the last line is cut in the middle (a kill
+  // mid-write).
+  const std::string earlier = "1000" + lines[0].substr(lines[0].find(' '));
   std::string edited = lines[0] + "\n" + lines[1].substr(0, lines[1].rfind(' ')) + "\n" +
-                       "garbage\n" + lines[0] + "\n" + lines[2] + "\n" +
+                       "garbage\n" + earlier + "\n" + lines[2] + "\n" +
                        lines[3].substr(0, lines[3].size() / 2);
   std::ofstream(rec / "frames.txt", std::ios::binary | std::ios::trunc) << edited;
 
@@ -154,7 +156,8 @@ TEST(Recording, TruncatedLastLineAndBadLinesAreSkippedWithFileLine) {
   EXPECT_NE(index.skipped[0].find(file + ":2: pose has 11 numbers"), std::string::npos)
       << index.skipped[0];
   EXPECT_NE(index.skipped[1].find(file + ":3: expected"), std::string::npos) << index.skipped[1];
-  EXPECT_NE(index.skipped[2].find(file + ":4: time"), std::string::npos) << index.skipped[2];
+  EXPECT_NE(index.skipped[2].find(file + ":4: time 1000 is before"), std::string::npos)
+      << index.skipped[2];
   EXPECT_NE(index.skipped[3].find(file + ":6: truncated last line"), std::string::npos)
       << index.skipped[3];
   // The replay reads the same frames.
