@@ -5,16 +5,19 @@
 //  - a recording onto a file system that fills up (a 1 MiB tmpfs in a
 //    private mount namespace) drops and counts frames, stays readable, and
 //    the map is the one of a run without recording;
-//  - max_bytes stops the recording, mapping goes on unchanged.
+//  - max_bytes stops the recording, mapping goes on unchanged;
+//  - a recorder killed mid-drive leaves a recording that replays.
 // The live-camera recordings are in live_sources_test.cc.
 #include <gtest/gtest.h>
 #include <sched.h>
+#include <signal.h>
 #include <sys/mount.h>
 
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <regex>
+#include <thread>
 
 #include "drivers/replay/recording.h"
 #include "tests/integration/integration_support.h"
@@ -152,6 +155,38 @@ TEST_F(DaemonRecordTest, FullDiskDropsAndCountsFramesAndTheMapIsUnchanged) {
       "1 MiB disk: %lld of %lld frames recorded (%lld bytes), %lld write failures, %lld "
       "queue full; map identical to the run without recording\n",
       s.recorded, s.offered, s.bytes, s.write_failed, s.queue_full);
+}
+
+// SIGKILL while recording (a realtime replay, so the kill lands mid-drive):
+// what was written replays, at most the frame being written is lost.
+TEST_F(DaemonRecordTest, KilledRecorderLeavesAReadableRecording) {
+  const fs::path run = dir_ / "killed";
+  fs::create_directories(run);
+  std::ofstream(run / "c.yaml") << "";
+  std::vector<std::string> args = testing::ReplayDaemonArgs(run, *drive_, "realtime");
+  const fs::path rec = dir_ / "rec";
+  args.insert(args.end(), {"--record", rec.string()});
+  ChildProcess daemon(args, {}, run / "daemon.log");
+  ASSERT_TRUE(testing::WaitForSocket((run / "q.sock").string(), 30 * kNanosPerSecond))
+      << daemon.Log();
+  // Until a few frames are in (10 Hz drive), then kill without warning.
+  const TimestampNs give_up = MonotonicNowNs() + 30 * kNanosPerSecond;
+  while (MonotonicNowNs() < give_up && daemon.Running()) {
+    std::error_code error;
+    const auto size = fs::file_size(rec / "frames.txt", error);
+    if (!error && size > 3 * 300) break;  // an index line is about 300 bytes
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(daemon.Running()) << daemon.Log();
+  daemon.Signal(SIGKILL);
+  daemon.Wait(10 * kNanosPerSecond);
+  const RecordingIndex index = ReadRecordingIndex(rec / "frames.txt");
+  EXPECT_LE(index.skipped.size(), 1u);  // at most a line cut by the kill
+  ASSERT_GE(index.frames.size(), 3u);
+  std::string log;
+  const std::string mesh = testing::ReplayOnceAtMaxRate(rec, dir_ / "replay", &log);
+  ASSERT_FALSE(mesh.empty()) << log;
+  EXPECT_EQ(testing::PlyFramesComment(mesh), static_cast<long long>(index.frames.size())) << log;
 }
 
 TEST_F(DaemonRecordTest, MaxBytesStopsTheRecordingAndMappingGoesOn) {
