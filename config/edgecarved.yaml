@@ -28,6 +28,11 @@ sources:
 budget:
   frame_budget_ms: 0            # 0 = the camera's frame period
 
+record:                         # docs/RECORDING.md; --record DIR sets dir
+  dir: ""                       # "" = no recording
+  max_bytes: 8589934592         # recording stops before it passes this; mapping goes on
+  queue_frames: 16              # frames waiting for the disk; more are dropped (counted)
+
 # frontend: and carving: take every key of FrontendOptions and CarverOptions
 # (core/frontend/frontend_options.h, core/carving/carver_options.h); their
 # defaults are the measured best configuration, so none is set here
