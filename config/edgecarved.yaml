@@ -31,6 +31,7 @@ budget:
 record:                         # docs/RECORDING.md; --record DIR sets dir
   dir: ""                       # "" = no recording
   max_bytes: 8589934592         # recording stops before it passes this; mapping goes on
+  min_free_mb: 512              # below this much free disk nothing is recorded (counted)
   queue_frames: 16              # frames waiting for the disk; more are dropped (counted)
 
 # frontend: and carving: take every key of FrontendOptions and CarverOptions

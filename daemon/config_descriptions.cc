@@ -210,6 +210,11 @@ const std::vector<ConfigKeyText>& ConfigKeyTexts() {
       {"record.max_bytes", "bytes",
        "Recording stops before it would grow past this (counted, logged, STATUS record.state "
        "limit_reached); mapping goes on. 0 = no limit."},
+      {"record.min_free_mb", "",
+       "While the file system of the recording has less free space than this, frames and raw "
+       "lines are not recorded (counted in STATS record.dropped_low_space and lines_dropped), "
+       "so that recording never takes the room the map needs; recording resumes when space "
+       "comes back. 0 = record until the disk is full."},
       {"record.queue_frames", "",
        "Frames waiting for the recorder thread (1 to 1024); when the disk does not keep up, "
        "further frames are not recorded (counted in STATS record.dropped_queue_full), the core "

@@ -246,6 +246,7 @@ template <typename V>
 void VisitOptions(V& v, RecordOptions& o) {
   v.Field("dir", o.dir);
   v.Field("max_bytes", o.max_bytes);
+  v.Field("min_free_mb", o.min_free_mb);
   v.Field("queue_frames", o.queue_frames);
   v.Field("queue_lines", o.queue_lines);
   v.Field("png_compression", o.png_compression);

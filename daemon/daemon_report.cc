@@ -215,7 +215,8 @@ void DaemonImpl::PrintSummary(const std::optional<SnapshotEvent>& final_snapshot
                              << " frames, " << r.bytes.load() << " bytes (dropped: queue full "
                              << r.dropped_queue_full.load() << ", write failed "
                              << r.dropped_write_failed.load() << ", after the limit "
-                             << r.dropped_after_limit.load() << "), " << recorder_->State();
+                             << r.dropped_after_limit.load() << ", low disk space "
+                             << r.dropped_low_space.load() << "), " << recorder_->State();
   }
   if (final_snapshot) {
     EC_LOG(kInfo, "summary") << "mesh " << final_snapshot->path.string() << " (also "

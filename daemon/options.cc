@@ -195,6 +195,7 @@ void DebugOptions::Check() const {
 
 void RecordOptions::Check() const {
   if (max_bytes < 0) throw BadOption("max_bytes", max_bytes, "must be >= 0");
+  if (min_free_mb < 0) throw BadOption("min_free_mb", min_free_mb, "must be >= 0");
   if (queue_frames < 1 || queue_frames > 1024) {
     throw BadOption("queue_frames", queue_frames, "must be in [1, 1024]");
   }

@@ -186,6 +186,9 @@ struct RecordOptions {
   std::string dir;  // the recording's folder; "" = no recording
   // Recording stops (mapping goes on) before it would grow past this; 0 = no limit, bytes.
   std::int64_t max_bytes = 8LL << 30;
+  // While the recording's file system has less free space than this, frames
+  // and lines are not recorded (counted), so the map keeps room; MiB.
+  std::int64_t min_free_mb = 512;
   int queue_frames = 16;    // frames waiting for the disk; more are dropped (counted)
   int queue_lines = 8192;   // raw CAN/GNSS lines waiting for the disk; more are dropped
   int png_compression = 1;  // zlib level of the PNG frames, 0..9 (1: fast, 9: smallest)

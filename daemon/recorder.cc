@@ -103,7 +103,7 @@ void Recorder::WriteLines(std::unique_lock<std::mutex>& lock) {
     }
     if (count == 0) continue;
     const std::uint64_t bytes = counters_.bytes.load(std::memory_order_relaxed);
-    if (limit_reached_.load(std::memory_order_relaxed) ||
+    if (limit_reached_.load(std::memory_order_relaxed) || !RoomOnDisk() ||
         (options_.max_bytes > 0 &&
          bytes + batch.size() > static_cast<std::uint64_t>(options_.max_bytes))) {
       counters_.lines_dropped.fetch_add(count, std::memory_order_relaxed);
@@ -148,6 +148,7 @@ nlohmann::json Recorder::Json() const {
   json["dir"] = dir_;
   json["state"] = State();
   json["max_bytes"] = options_.max_bytes;
+  json["min_free_mb"] = options_.min_free_mb;
   json["queue_frames"] = options_.queue_frames;
   json["queue_lines"] = options_.queue_lines;
   return json;
@@ -176,6 +177,12 @@ void Recorder::Run() {
   }
 }
 
+bool Recorder::RoomOnDisk() {
+  if (options_.min_free_mb <= 0) return true;
+  const std::optional<std::uint64_t> free = sink_->FreeBytes();
+  return !free || *free >= static_cast<std::uint64_t>(options_.min_free_mb) << 20;
+}
+
 void Recorder::Write(Slot& slot) {
   if (limit_reached_.load(std::memory_order_relaxed)) {
     counters_.dropped_after_limit.fetch_add(1, std::memory_order_relaxed);
@@ -192,6 +199,15 @@ void Recorder::Write(Slot& slot) {
                                << counters_.recorded.load(std::memory_order_relaxed) << " frames ("
                                << bytes << " bytes); recording stops, mapping "
                                << "goes on";
+    return;
+  }
+  if (!RoomOnDisk()) {
+    const std::uint64_t n = counters_.dropped_low_space.fetch_add(1, std::memory_order_relaxed) + 1;
+    if (Warn(n)) {
+      EC_LOG(kWarning, "record") << dir_ << ": less than min_free_mb " << options_.min_free_mb
+                                 << " MiB free: frame " << slot.frame.sequence << " not recorded ("
+                                 << n << " so far); mapping is not affected";
+    }
     return;
   }
   std::uint64_t added = 0;

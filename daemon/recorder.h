@@ -10,7 +10,9 @@
 // dropped and counted, never waited for. A frame whose write fails (disk
 // full, I/O error) is dropped and counted too; later frames are tried again.
 // When the recording has reached max_bytes, recording stops for good
-// (logged, STATUS record.state "limit_reached"); mapping goes on.
+// (logged, STATUS record.state "limit_reached"); mapping goes on. While the
+// disk has less than min_free_mb free, frames and lines are dropped
+// (counted) and recording resumes when space comes back.
 // Threading: Offer() from the core thread; the recorder thread (nice 10) owns the
 // sink; Stats()/Json() from any thread (atomics); Start/Finish from the
 // daemon's main thread. Queue and slots are under mutex_, held only to
@@ -42,6 +44,8 @@ namespace edgecarve {
   X(std::uint64_t, dropped_write_failed, kSum,                                                   \
     "frames dropped because writing them failed (disk full, I/O error)")                         \
   X(std::uint64_t, dropped_after_limit, kSum, "frames not recorded after max_bytes was reached") \
+  X(std::uint64_t, dropped_low_space, kSum,                                                      \
+    "frames not recorded while the disk had less than min_free_mb free")                         \
   X(std::uint64_t, bytes, kSum, "bytes in the recording (images, index, header, configuration)") \
   X(std::uint64_t, queue_depth, kState, "frames waiting for the recorder thread")                \
   X(std::uint64_t, lines_recorded, kSum, "raw CAN and GNSS lines written (can.log, gnss.log)")   \
@@ -94,6 +98,8 @@ class Recorder {
   std::atomic<bool> limit_reached_{false};
   std::atomic<bool> stopped_{false};
   std::uint64_t last_frame_bytes_ = 0;  // recorder thread only
+  // True when the disk has at least min_free_mb free (recorder thread).
+  bool RoomOnDisk();
 
   std::mutex mutex_;
   std::condition_variable ready_;

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -290,6 +291,12 @@ RecordingWriter::~RecordingWriter() {
   for (const LogFile& log : logs_) {
     if (log.fd >= 0) close(log.fd);
   }
+}
+
+std::optional<std::uint64_t> RecordingWriter::FreeBytes() const {
+  struct statvfs fs_stats {};
+  if (statvfs(dir_.c_str(), &fs_stats) != 0) return std::nullopt;
+  return static_cast<std::uint64_t>(fs_stats.f_bavail) * fs_stats.f_frsize;
 }
 
 std::string RecordingWriter::AppendLines(RawLog which, const std::string& lines,

@@ -24,6 +24,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -97,6 +98,8 @@ class FrameRecordSink {
   // Appends whole lines (each with its newline) to a raw log; "" or why
   // not (the log is then as before the call). *bytes: bytes added.
   virtual std::string AppendLines(RawLog log, const std::string& lines, std::uint64_t* bytes) = 0;
+  // Free bytes where the recording goes; nullopt when unknown.
+  virtual std::optional<std::uint64_t> FreeBytes() const = 0;
 };
 
 // Writes the layout above with POSIX calls (errno reported per call).
@@ -116,6 +119,7 @@ class RecordingWriter final : public FrameRecordSink {
   std::string Append(const Frame& frame, const Rigid3d& world_from_vehicle,
                      std::uint64_t* bytes) override;
   std::string AppendLines(RawLog log, const std::string& lines, std::uint64_t* bytes) override;
+  std::optional<std::uint64_t> FreeBytes() const override;  // statvfs of the folder
 
   const std::filesystem::path& Dir() const { return dir_; }
   std::uint64_t BytesAtStart() const { return bytes_at_start_; }  // header + configuration

@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <mutex>
 #include <set>
+#include <thread>
 
 #include "tests/common/test_support.h"
 
@@ -56,6 +58,7 @@ class FakeSink final : public FrameRecordSink {
     *bytes = text.size();
     return {};
   }
+  std::optional<std::uint64_t> FreeBytes() const override { return free_bytes.load(); }
   void WaitEntered(int n) {
     std::unique_lock<std::mutex> lock(mutex);
     changed.wait(lock, [&] { return entered >= n; });
@@ -75,12 +78,14 @@ class FakeSink final : public FrameRecordSink {
   std::vector<Frame> frames;
   std::vector<Rigid3d> poses;
   bool fail_lines = false;
+  std::atomic<std::uint64_t> free_bytes{std::uint64_t{1} << 40};
   std::string can, gnss;
 };
 
 RecordOptions Options(int queue_frames, std::int64_t max_bytes) {
   RecordOptions o;
   o.dir = "test";
+  o.min_free_mb = 0;
   o.queue_frames = queue_frames;
   o.max_bytes = max_bytes;
   return o;
@@ -192,6 +197,33 @@ TEST(Recorder, RawLinesAreWrittenInOrderAndDroppedWhenTheirQueueIsFull) {
   EXPECT_EQ(broken.Counters().lines_recorded.load(), 0u);
 }
 
+// Below min_free_mb nothing is recorded (counted); when space comes back,
+// recording goes on.
+TEST(Recorder, LowDiskSpacePausesTheRecording) {
+  auto owned = std::make_unique<FakeSink>();
+  FakeSink* sink = owned.get();
+  RecordOptions options = Options(64, 0);
+  options.min_free_mb = 100;
+  sink->free_bytes = 99ull << 20;
+  Recorder recorder(options, std::move(owned), 0, "test");
+  recorder.Start();
+  for (std::uint64_t k = 0; k < 5; ++k) recorder.Offer(MakeFrame(k), Pose(k));
+  recorder.OfferLine(RawLog::kCan, "(1.000000) can0 1A0#00\n");
+  while (recorder.Counters().dropped_low_space.load() + recorder.Counters().lines_dropped.load() <
+         6) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  sink->free_bytes = 100ull << 20;
+  for (std::uint64_t k = 5; k < 8; ++k) recorder.Offer(MakeFrame(k), Pose(k));
+  recorder.Finish();
+  EXPECT_EQ(recorder.Counters().dropped_low_space.load(), 5u);
+  EXPECT_EQ(recorder.Counters().lines_dropped.load(), 1u);
+  EXPECT_EQ(recorder.Counters().recorded.load(), 3u);
+  ASSERT_EQ(sink->frames.size(), 3u);
+  EXPECT_EQ(sink->frames[0].sequence, 5u);
+  EXPECT_STREQ(recorder.State(), "stopped");
+}
+
 TEST(Recorder, OptionsAreChecked) {
   RecordOptions o;
   o.queue_frames = 0;
@@ -204,6 +236,9 @@ TEST(Recorder, OptionsAreChecked) {
   EXPECT_THROW(o.Check(), OptionError);
   o = RecordOptions();
   o.queue_lines = 8;
+  EXPECT_THROW(o.Check(), OptionError);
+  o = RecordOptions();
+  o.min_free_mb = -1;
   EXPECT_THROW(o.Check(), OptionError);
   EXPECT_NO_THROW(RecordOptions().Check());
 }

@@ -43,17 +43,17 @@ std::string EnterPrivateMounts() {
 const std::string kPrivateMountsError = EnterPrivateMounts();
 
 // The numbers of the summary line "recorded R of O frames, B bytes
-// (dropped: queue full Q, write failed W, after the limit L), STATE".
+// (dropped: queue full Q, write failed W, after the limit L, low disk space S), STATE".
 struct RecordSummary {
   long long recorded = -1, offered = -1, bytes = -1, queue_full = -1, write_failed = -1,
-            after_limit = -1;
+            after_limit = -1, low_space = -1;
   std::string state;
 };
 
 RecordSummary ParseRecordSummary(const std::string& log) {
   static const std::regex line(
       "recorded ([0-9]+) of ([0-9]+) frames, ([0-9]+) bytes \\(dropped: queue full ([0-9]+), "
-      "write failed ([0-9]+), after the limit ([0-9]+)\\), ([a-z_]+)");
+      "write failed ([0-9]+), after the limit ([0-9]+), low disk space ([0-9]+)\\), ([a-z_]+)");
   std::smatch m;
   RecordSummary s;
   if (!std::regex_search(log, m, line)) return s;
@@ -63,7 +63,8 @@ RecordSummary ParseRecordSummary(const std::string& log) {
   s.queue_full = std::stoll(m[4]);
   s.write_failed = std::stoll(m[5]);
   s.after_limit = std::stoll(m[6]);
-  s.state = m[7];
+  s.low_space = std::stoll(m[7]);
+  s.state = m[8];
   return s;
 }
 
@@ -131,7 +132,8 @@ TEST_F(DaemonRecordTest, FullDiskDropsAndCountsFramesAndTheMapIsUnchanged) {
   const std::string plain = Run("plain", {}, "", &plain_log);
   // Every frame reaches the writer (a queue longer than the drive), so the
   // disk, not the recorder thread's share of the CPU, decides what is lost.
-  const std::string full = Run("full", disk / "rec", "record: {queue_frames: 64}\n", &full_log);
+  const std::string full =
+      Run("full", disk / "rec", "record: {queue_frames: 64, min_free_mb: 0}\n", &full_log);
   ASSERT_FALSE(plain.empty()) << plain_log;
   ASSERT_FALSE(full.empty()) << full_log;
   // The core processed the same frames into the same map.
@@ -187,6 +189,41 @@ TEST_F(DaemonRecordTest, KilledRecorderLeavesAReadableRecording) {
   const std::string mesh = testing::ReplayOnceAtMaxRate(rec, dir_ / "replay", &log);
   ASSERT_FALSE(mesh.empty()) << log;
   EXPECT_EQ(testing::PlyFramesComment(mesh), static_cast<long long>(index.frames.size())) << log;
+}
+
+// With min_free_mb the recording stops short of filling the disk: on a
+// 3 MiB tmpfs with 2 MiB kept free, frames are dropped for low space and no
+// write ever fails.
+TEST_F(DaemonRecordTest, MinFreeSpaceKeepsRoomOnTheDisk) {
+  if (!kPrivateMountsError.empty()) {
+    GTEST_SKIP() << "no private mount namespace (" << kPrivateMountsError << ")";
+  }
+  const fs::path disk = dir_ / "disk";
+  fs::create_directories(disk);
+  ASSERT_EQ(mount("tmpfs", disk.c_str(), "tmpfs", MS_NOSUID | MS_NODEV, "size=3m"), 0)
+      << strerror(errno);
+  struct Unmount {
+    fs::path path;
+    ~Unmount() { umount2(path.c_str(), MNT_DETACH); }
+  } unmount{disk};
+  std::string log;
+  const std::string mesh =
+      Run("kept", disk / "rec", "record: {queue_frames: 64, min_free_mb: 2}\n", &log);
+  ASSERT_FALSE(mesh.empty()) << log;
+  EXPECT_EQ(testing::PlyFramesComment(mesh), kFrames);
+  const RecordSummary s = ParseRecordSummary(log);
+  EXPECT_GT(s.recorded, 0) << log;
+  EXPECT_GT(s.low_space, 0) << log;
+  EXPECT_EQ(s.write_failed, 0) << log;
+  EXPECT_EQ(s.recorded + s.low_space, kFrames) << log;
+  EXPECT_NE(log.find("less than min_free_mb 2 MiB free"), std::string::npos) << log;
+  const fs::space_info space = fs::space(disk);
+  EXPECT_GE(space.available + 256 * 1024, 2u << 20) << "about min_free_mb stays free";
+  EXPECT_EQ(OpenReplayDataset(disk / "rec")->NumFrames(), static_cast<std::size_t>(s.recorded));
+  std::printf(
+      "3 MiB disk, min_free_mb 2: %lld frames recorded, %lld dropped for low space, "
+      "%llu bytes left free\n",
+      s.recorded, s.low_space, static_cast<unsigned long long>(space.available));
 }
 
 TEST_F(DaemonRecordTest, MaxBytesStopsTheRecordingAndMappingGoesOn) {
