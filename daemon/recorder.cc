@@ -35,22 +35,24 @@ void Recorder::Offer(const Frame& frame, const Rigid3d& world_from_vehicle) {
     return;
   }
   std::unique_ptr<Slot> slot;
+  bool full = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (queue_.size() >= static_cast<std::size_t>(options_.queue_frames)) {
-      const std::uint64_t dropped =
-          counters_.dropped_queue_full.fetch_add(1, std::memory_order_relaxed) + 1;
-      if (Warn(dropped)) {
-        EC_LOG(kWarning, "record")
-            << "the disk does not keep up: frame " << frame.sequence << " not recorded (" << dropped
-            << " of " << offered << " frames dropped so far); mapping is not affected";
-      }
-      return;
-    }
-    if (!free_.empty()) {
+    full = queue_.size() >= static_cast<std::size_t>(options_.queue_frames);
+    if (!full && !free_.empty()) {
       slot = std::move(free_.back());
       free_.pop_back();
     }
+  }
+  if (full) {  // logged outside the lock: the recorder thread never waits on a log line
+    const std::uint64_t dropped =
+        counters_.dropped_queue_full.fetch_add(1, std::memory_order_relaxed) + 1;
+    if (Warn(dropped)) {
+      EC_LOG(kWarning, "record") << "the disk does not keep up: frame " << frame.sequence
+                                 << " not recorded (" << dropped << " of " << offered
+                                 << " frames dropped so far); mapping is not affected";
+    }
+    return;
   }
   if (!slot) slot = std::make_unique<Slot>();
   // The copy reuses the slot's pixel buffer: no allocation once warm.
@@ -73,18 +75,20 @@ void Recorder::OfferLine(RawLog log, std::string line) {
     counters_.lines_dropped.fetch_add(1, std::memory_order_relaxed);
     return;
   }
+  bool full = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (lines_.size() >= static_cast<std::size_t>(options_.queue_lines)) {
-      const std::uint64_t dropped =
-          counters_.lines_dropped.fetch_add(1, std::memory_order_relaxed) + 1;
-      if (Warn(dropped)) {
-        EC_LOG(kWarning, "record") << "the disk does not keep up: raw " << RawLogFile(log)
-                                   << " line not recorded (" << dropped << " dropped so far)";
-      }
-      return;
+    full = lines_.size() >= static_cast<std::size_t>(options_.queue_lines);
+    if (!full) lines_.emplace_back(log, std::move(line));
+  }
+  if (full) {
+    const std::uint64_t dropped =
+        counters_.lines_dropped.fetch_add(1, std::memory_order_relaxed) + 1;
+    if (Warn(dropped)) {
+      EC_LOG(kWarning, "record") << "the disk does not keep up: raw " << RawLogFile(log)
+                                 << " line not recorded (" << dropped << " dropped so far)";
     }
-    lines_.emplace_back(log, std::move(line));
+    return;
   }
   ready_.notify_one();
 }
