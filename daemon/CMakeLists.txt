@@ -7,8 +7,9 @@ edgecarve_add_library(NAME edgecarve_daemon
        live_sources.cc config_reference.cc config_descriptions.cc budget.cc
        recorder.cc
   PUBLIC_LINK edgecarve_common edgecarve_mesh edgecarve_state edgecarve_frontend edgecarve_carving
+              edgecarve_replay
               edgecarve_driver_interface edgecarve_backends
-              edgecarve_gnss edgecarve_can edgecarve_fusion edgecarve_replay yaml-cpp nlohmann_json::nlohmann_json
+              edgecarve_gnss edgecarve_can edgecarve_fusion yaml-cpp nlohmann_json::nlohmann_json
               PkgConfig::SYSTEMD Threads::Threads)
 target_compile_definitions(edgecarve_daemon PUBLIC EDGECARVE_VERSION="${PROJECT_VERSION}")
 

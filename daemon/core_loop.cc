@@ -144,8 +144,9 @@ void CoreLoop::ProcessOne(const Frame& frame) {
     EC_LOG(kWarning, "core") << "frame " << frame.sequence << " rejected: " << e.what();
     return;
   }
-  counters_.frames_processed.fetch_add(1, std::memory_order_relaxed);
+  // The frame was processed: the recording gets it with the pose it used.
   if (inputs_.recorder != nullptr) inputs_.recorder->Offer(frame, world_from_vehicle);
+  counters_.frames_processed.fetch_add(1, std::memory_order_relaxed);
   if (counters_.first_frame_time_ns.load(std::memory_order_relaxed) == 0) {
     counters_.first_frame_time_ns.store(frame.time_ns, std::memory_order_relaxed);
   }
