@@ -32,6 +32,11 @@ nlohmann::json DaemonImpl::DiskJson() const {
   return disk;
 }
 
+nlohmann::json DaemonImpl::RecordJson() const {
+  if (!recorder_) return {{"state", "off"}};
+  return recorder_->Json();
+}
+
 nlohmann::json DaemonImpl::Status() const {
   const CoreCounters& c = core_->Counters();
   const std::shared_ptr<const MapView> view = core_->View();
@@ -60,6 +65,7 @@ nlohmann::json DaemonImpl::Status() const {
     status["frames_rejected"] = c.frames_rejected.load();
   }
   status["disk"] = DiskJson();
+  status["record"] = RecordJson();
   const SnapshotStats snapshots = snapshots_->Stats();
   if (snapshots.last) {
     status["snapshot"] = {{"sequence", snapshots.last->sequence},
@@ -132,6 +138,7 @@ nlohmann::json DaemonImpl::Stats() const {
   }
   if (live_) stats["inputs"] = LiveSourceDetails(*live_);
   stats["disk"] = DiskJson();
+  stats["record"] = RecordJson();
   return stats;
 }
 
@@ -202,6 +209,15 @@ void DaemonImpl::PrintSummary(const std::optional<SnapshotEvent>& final_snapshot
                            << (wall > 0 ? sensor / wall : 0.0) << "x, mean frame "
                            << c.frame_total.MeanMs() << " ms (front-end " << c.frontend.MeanMs()
                            << " ms, back-end " << c.backend.MeanMs() << " ms)";
+  if (recorder_) {
+    const RecordCounters& r = recorder_->Counters();
+    EC_LOG(kInfo, "summary") << "recorded " << r.recorded.load() << " of " << r.offered.load()
+                             << " frames, " << r.bytes.load() << " bytes (dropped: queue full "
+                             << r.dropped_queue_full.load() << ", write failed "
+                             << r.dropped_write_failed.load() << ", after the limit "
+                             << r.dropped_after_limit.load() << ", low disk space "
+                             << r.dropped_low_space.load() << "), " << recorder_->State();
+  }
   if (final_snapshot) {
     EC_LOG(kInfo, "summary") << "mesh " << final_snapshot->path.string() << " (also "
                              << snapshots_->LatestPath().string() << ")";

@@ -193,6 +193,20 @@ void DebugOptions::Check() const {
   }
 }
 
+void RecordOptions::Check() const {
+  if (max_bytes < 0) throw BadOption("max_bytes", max_bytes, "must be >= 0");
+  if (min_free_mb < 0) throw BadOption("min_free_mb", min_free_mb, "must be >= 0");
+  if (queue_frames < 1 || queue_frames > 1024) {
+    throw BadOption("queue_frames", queue_frames, "must be in [1, 1024]");
+  }
+  if (queue_lines < 16 || queue_lines > 1000000) {
+    throw BadOption("queue_lines", queue_lines, "must be in [16, 1000000]");
+  }
+  if (png_compression < 0 || png_compression > 9) {
+    throw BadOption("png_compression", png_compression, "must be in [0, 9]");
+  }
+}
+
 void DaemonOptions::Check() const {
   if (state_dir.empty()) throw BadOption("state_dir", state_dir, "must not be empty");
   CheckSection("log", log);
@@ -202,6 +216,7 @@ void DaemonOptions::Check() const {
   CheckSection("sources", sources);
   CheckSection("budget", budget);
   CheckSection("debug", debug);
+  CheckSection("record", record);
   CheckSection("frontend", frontend);
   CheckSection("carving", carving);
 }
