@@ -3,7 +3,7 @@ add_subdirectory(state)
 edgecarve_add_library(NAME edgecarve_daemon
   SRCS options.cc config.cc wake_signal.cc frame_queue.cc pose_track.cc
        map_ply.cc map_storage.cc chunk_store.cc snapshot_writer.cc core_loop.cc source_threads.cc
-       protocol.cc server.cc notifier.cc pipeline.cc daemon.cc daemon_report.cc
+       protocol.cc changes.cc server.cc notifier.cc pipeline.cc daemon.cc daemon_report.cc
        live_sources.cc config_reference.cc config_descriptions.cc budget.cc
        recorder.cc
   PUBLIC_LINK edgecarve_common edgecarve_mesh edgecarve_state edgecarve_frontend edgecarve_carving

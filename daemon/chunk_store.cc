@@ -8,9 +8,11 @@
 namespace edgecarve {
 namespace {
 
-std::shared_ptr<const RetiredChunk> OnDisk(const MapStorage& storage, const FrozenPiece& piece) {
+std::shared_ptr<RetiredChunk> OnDisk(const MapStorage& storage, const FrozenPiece& piece) {
   auto entry = std::make_shared<RetiredChunk>();
   entry->index = piece.chunk;
+  entry->run = piece.run;
+  entry->first_version = 1;  // in every view of this run
   entry->path = storage.Directory() / piece.file;
   entry->vertices = piece.vertices;
   entry->triangles = piece.triangles;
@@ -34,8 +36,10 @@ void ChunkStore::Append(TriangleMesh chunk) {
   entry->vertices = chunk.vertices.size();
   entry->triangles = chunk.triangles.size();
   entry->mesh = std::make_shared<const TriangleMesh>(std::move(chunk));
+  entry->run = storage_->Run();
   std::lock_guard<std::mutex> lock(mutex_);
   entry->index = next_index_++;
+  entry->first_version = published_version_ + 1;
   chunks_.push_back(std::move(entry));
 }
 
@@ -70,7 +74,9 @@ int ChunkStore::WritePending() {
         continue;
       }
       for (const auto& piece : pieces) {
-        replacement.push_back(OnDisk(*storage_, piece));
+        auto entry = OnDisk(*storage_, piece);
+        entry->first_version = chunk->first_version;  // the same surface, already published
+        replacement.push_back(std::move(entry));
         storage_->AddBytes(static_cast<std::int64_t>(
             std::filesystem::file_size(storage_->Directory() / piece.file)));
       }
@@ -95,6 +101,12 @@ std::uint64_t ChunkStore::NextIndex() const {
 
 std::vector<std::shared_ptr<const RetiredChunk>> ChunkStore::Chunks() const {
   std::lock_guard<std::mutex> lock(mutex_);
+  return chunks_;
+}
+
+std::vector<std::shared_ptr<const RetiredChunk>> ChunkStore::ChunksForView(std::uint64_t version) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  published_version_ = version;
   return chunks_;
 }
 

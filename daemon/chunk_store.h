@@ -36,6 +36,10 @@ class ChunkStore {
   std::vector<std::shared_ptr<const RetiredChunk>> Chunks() const;
   // The number the next appended chunk gets: all chunks below it are appended.
   std::uint64_t NextIndex() const;
+  // The chunks for the view of `version` (the core's publication): a chunk
+  // appended after this call gets first_version = version + 1, the version
+  // of the first view that can hold it. Versions must increase.
+  std::vector<std::shared_ptr<const RetiredChunk>> ChunksForView(std::uint64_t version);
 
   std::uint64_t WriteFailures() const { return write_failures_.load(); }
   std::uint64_t PendingChunks() const;
@@ -48,6 +52,7 @@ class ChunkStore {
   mutable std::mutex mutex_;
   std::vector<std::shared_ptr<const RetiredChunk>> chunks_;
   std::uint64_t next_index_ = 1;
+  std::uint64_t published_version_ = 0;  // of the last ChunksForView
   std::atomic<std::uint64_t> write_failures_{0};
   std::atomic<std::uint64_t> chunks_written_{0};
 };

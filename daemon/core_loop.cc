@@ -13,6 +13,8 @@ namespace {
 
 constexpr DurationNs kIdleWaitNs = 50 * kNanosPerMilli;      // loop cadence without frames
 constexpr DurationNs kPoseWaitSliceNs = 5 * kNanosPerMilli;  // re-check period while waiting
+// Poses per sealed trajectory block: a publication copies at most this many.
+constexpr std::size_t kTrajectoryBlock = 256;
 
 }  // namespace
 
@@ -147,6 +149,10 @@ void CoreLoop::ProcessOne(const Frame& frame) {
   // The frame was processed: the recording gets it with the pose it used.
   if (inputs_.recorder != nullptr) inputs_.recorder->Offer(frame, world_from_vehicle);
   counters_.frames_processed.fetch_add(1, std::memory_order_relaxed);
+  have_camera_ = true;
+  camera_.time_ns = frame.time_ns;
+  camera_.position_in_world = world_from_camera.translation();
+  camera_.world_from_camera_rotation = Eigen::Quaterniond(world_from_camera.rotation());
   if (counters_.first_frame_time_ns.load(std::memory_order_relaxed) == 0) {
     counters_.first_frame_time_ns.store(frame.time_ns, std::memory_order_relaxed);
   }
@@ -195,18 +201,38 @@ void CoreLoop::Publish() {
   auto view = std::make_shared<MapView>();
   view->live = builder_->LiveMesh();
   if (!view->live) view->live = std::make_shared<const TriangleMesh>();
+  view->version = ++version_;
   if (chunks_ != nullptr) {
-    view->retired = chunks_->Chunks();
+    view->retired = chunks_->ChunksForView(view->version);
     view->next_chunk = chunks_->NextIndex();
   }
   view->origin = inputs_.origin;
   view->frame = inputs_.frame_convention;
   view->time_ns = counters_.last_frame_time_ns.load(std::memory_order_relaxed);
   view->frames = counters_.frames_processed.load(std::memory_order_relaxed);
-  view->version = ++version_;
   published_frames_ = view->frames;
+  if (have_camera_) {
+    camera_.version = view->version;
+    if (camera_.time_ns != trajectory_last_ns_) {  // one pose per view with a new frame
+      trajectory_open_.push_back(camera_);
+      trajectory_last_ns_ = camera_.time_ns;
+      if (trajectory_open_.size() == kTrajectoryBlock) {
+        trajectory_sealed_.push_back(
+            std::make_shared<const std::vector<CameraPose>>(std::move(trajectory_open_)));
+        trajectory_open_.clear();
+      }
+    }
+    view->has_camera = true;
+    view->camera =
+        trajectory_open_.empty() ? trajectory_sealed_.back()->back() : trajectory_open_.back();
+  }
+  view->trajectory = trajectory_sealed_;
+  if (!trajectory_open_.empty()) {
+    view->trajectory.push_back(std::make_shared<const std::vector<CameraPose>>(trajectory_open_));
+  }
   {
     std::lock_guard<std::mutex> lock(view_mutex_);
+    view->live_version = view_ && view_->live == view->live ? view_->live_version : view->version;
     view_ = std::move(view);
   }
   last_publish_ns_ = MonotonicNowNs();

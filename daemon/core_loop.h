@@ -89,6 +89,13 @@ class CoreLoop {
   TimestampNs last_publish_ns_ = 0;
   std::uint64_t version_ = 0;
   std::uint64_t published_frames_ = 0;
+  // Core thread only: the newest processed frame's pose and the trajectory
+  // (sealed blocks + the open one) that views carry (daemon/map_view.h).
+  bool have_camera_ = false;
+  CameraPose camera_;
+  TimestampNs trajectory_last_ns_ = 0;
+  TrajectoryBlocks trajectory_sealed_;
+  std::vector<CameraPose> trajectory_open_;
   mutable std::mutex view_mutex_;
   std::shared_ptr<const MapView> view_;
   std::thread thread_;

@@ -6,6 +6,8 @@
 // goes on (the core builds a new view per update).
 #pragma once
 
+#include <Eigen/Geometry>
+
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -24,7 +26,12 @@ namespace edgecarve {
 // the state directory, named by the journal), which is also what earlier runs
 // of the map contribute.
 struct RetiredChunk {
-  std::uint64_t index = 0;                   // chunk number within its run
+  std::uint64_t index = 0;  // chunk number within its run
+  std::uint64_t run = 0;    // the run that retired (wrote) the chunk
+  // Version of the first view that holds this surface (the pieces of a
+  // written chunk keep the chunk's): frozen surface "added since version V"
+  // is what has first_version > V (?CHANGES, daemon/changes.h).
+  std::uint64_t first_version = 0;
   std::filesystem::path path;                // set once the file is durable
   std::shared_ptr<const TriangleMesh> mesh;  // null once only on disk
   std::uint64_t vertices = 0;
@@ -38,14 +45,31 @@ struct RetiredChunk {
   bool tile_xz = false;  // the tile's second axis is z (kitti_odometry frame)
 };
 
+// The camera pose of the newest frame of a published view.
+struct CameraPose {
+  std::uint64_t version = 0;  // the view that first published it
+  TimestampNs time_ns = 0;    // the frame's time
+  Eigen::Vector3d position_in_world = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond world_from_camera_rotation = Eigen::Quaterniond::Identity();
+};
+
+// The trajectory as immutable blocks of poses, oldest first: a view copies
+// the block pointers and only the last, partial block, so publishing stays
+// cheap however long the drive.
+using TrajectoryBlocks = std::vector<std::shared_ptr<const std::vector<CameraPose>>>;
+
 struct MapView {
   std::shared_ptr<const TriangleMesh> live;                  // never null
   std::vector<std::shared_ptr<const RetiredChunk>> retired;  // in retirement order
   GeoOrigin origin;
-  std::string frame = "enu";  // world frame convention of the source
-  TimestampNs time_ns = 0;    // sensor time of the last frame in the map
-  std::uint64_t frames = 0;   // frames processed into it
-  std::uint64_t version = 0;  // increases with every publication
+  std::string frame = "enu";       // world frame convention of the source
+  TimestampNs time_ns = 0;         // sensor time of the last frame in the map
+  std::uint64_t frames = 0;        // frames processed into it
+  std::uint64_t version = 0;       // increases with every publication
+  std::uint64_t live_version = 0;  // the version at which `live` last changed
+  bool has_camera = false;         // `camera` holds the newest frame's pose
+  CameraPose camera;
+  TrajectoryBlocks trajectory;  // one pose per view that had a new frame
   // This run's chunks numbered below this are in `retired`, not in `live`.
   std::uint64_t next_chunk = 0;
 

@@ -15,6 +15,7 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "daemon/changes.h"
 #include "daemon/map_ply.h"
 #include "daemon/protocol.h"
 
@@ -337,9 +338,10 @@ void Server::Handle(Client& client, const std::string& line) {
   counters_.requests.fetch_add(1);
   try {
     const Request request = ParseRequest(line);
-    // Only MESH and WATCH take parameters; silently ignoring them elsewhere
+    // Only MESH, CHANGES and WATCH take parameters; silently ignoring them elsewhere
     // would let a client believe, e.g., that ?SNAPSHOT={"path":...} wrote there.
-    if (!request.params.empty() && request.name != "MESH" && request.name != "WATCH") {
+    if (!request.params.empty() && request.name != "MESH" && request.name != "WATCH" &&
+        request.name != "CHANGES") {
       throw InputError("", request.name + " takes no parameters");
     }
     if (request.name == "VERSION") {
@@ -354,6 +356,7 @@ void Server::Handle(Client& client, const std::string& line) {
                          {"requests", counters_.requests.load()},
                          {"errors", counters_.errors.load()},
                          {"slow_disconnects", counters_.slow_disconnects.load()},
+                         {"changes_replies", counters_.changes_replies.load()},
                          {"bytes_out", counters_.bytes_out.load()}};
       Queue(client, JsonLine(stats));
     } else if (request.name == "SNAPSHOT") {
@@ -372,6 +375,12 @@ void Server::Handle(Client& client, const std::string& line) {
         client.watch = true;
       }
       Queue(client, JsonLine({{"class", "WATCH"}, {"enable", client.watch}}));
+    } else if (request.name == "CHANGES") {
+      // Bounded by max_mesh_bytes like a cropped MESH reply, and built at once.
+      const ChangesRequest changes = ParseChangesRequest(request.params, options_.max_mesh_bytes);
+      std::string reply = EncodeChanges(*query_->View(), changes);
+      counters_.changes_replies.fetch_add(1);
+      Queue(client, std::move(reply));
     } else if (request.name == "MESH") {
       const std::optional<MapCrop> crop = CropOf(request.params);
       const std::shared_ptr<const MapView> view = query_->View();

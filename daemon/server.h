@@ -58,6 +58,7 @@ struct ServerCounters {
   std::atomic<std::uint64_t> requests{0};
   std::atomic<std::uint64_t> errors{0};  // ERROR replies
   std::atomic<std::uint64_t> mesh_replies{0};
+  std::atomic<std::uint64_t> changes_replies{0};
   std::atomic<std::uint64_t> slow_disconnects{0};  // dropped for not reading
   std::atomic<std::uint64_t> bytes_out{0};
   std::atomic<int> clients{0};

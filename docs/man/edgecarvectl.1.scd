@@ -41,6 +41,13 @@ Querying the socket of the service needs membership of the group
 	world frame: maps larger than the daemon's *server.max_mesh_bytes* are
 	fetched this way.
 
+*changes* [*--since* _VERSION_]
+	What changed in the map since map version _VERSION_ (default 0, the
+	whole map): one line per frozen chunk added since then (its id,
+	vertices, triangles), the live part if it changed, the newest camera
+	pose, and a summary with the version to pass next time. *--json*
+	prints the CHANGES header. edgecarve-foxglove uses the same request.
+
 *snapshot*
 	Ask the daemon to write a snapshot now (into its state directory).
 

@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -15,6 +17,7 @@
 #include "core/mesh/ply.h"
 #include "tests/common/test_meshes.h"
 #include "tests/common/test_support.h"
+#include "tools/ctl/changes_reply.h"
 #include "tools/ctl/query_client.h"
 
 namespace edgecarve {
@@ -42,7 +45,15 @@ class FakeQuery : public MapQuery {
   }
   nlohmann::json Status() const override { return {{"class", "STATUS"}, {"state", "running"}}; }
   nlohmann::json Stats() const override { return {{"class", "STATS"}, {"frames", 3}}; }
-  std::shared_ptr<const MapView> View() const override { return view_; }
+  std::shared_ptr<const MapView> View() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return view_;
+  }
+  // Replaces the view while the server runs.
+  void SetView(std::shared_ptr<const MapView> view) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    view_ = std::move(view);
+  }
   std::uint64_t SnapshotSequence() const override { return 4; }
   void RequestSnapshot() override { ++snapshot_requests; }
   void SetLive(const TriangleMesh& mesh) {
@@ -60,6 +71,7 @@ class FakeQuery : public MapQuery {
   int snapshot_requests = 0;
 
  private:
+  mutable std::mutex mutex_;
   std::shared_ptr<const MapView> view_;
 };
 
@@ -367,6 +379,185 @@ TEST_F(ServerTest, ClientsDisconnectingMidReplyAreHarmless) {
   QueryClient client;
   client.Connect(Path(), kTimeout);
   EXPECT_EQ(Ask(client, "?STATUS;")["class"], "STATUS");
+}
+
+using TriangleKey = std::array<std::array<float, 3>, 3>;
+
+// A mesh's triangles as vertex-coordinate triples (float32, as both the PLY
+// and the CHANGES payload carry them).
+void AddTriangles(const ChangedMesh& mesh, std::multiset<TriangleKey>* out) {
+  for (const auto& t : mesh.triangles) {
+    out->insert({mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]});
+  }
+}
+
+std::multiset<TriangleKey> TrianglesOf(const TriangleMesh& mesh) {
+  std::multiset<TriangleKey> out;
+  auto f = [](const Eigen::Vector3d& v) {
+    return std::array<float, 3>{static_cast<float>(v.x()), static_cast<float>(v.y()),
+                                static_cast<float>(v.z())};
+  };
+  for (const auto& t : mesh.triangles) {
+    out.insert({f(mesh.vertices[t[0]]), f(mesh.vertices[t[1]]), f(mesh.vertices[t[2]])});
+  }
+  return out;
+}
+
+std::shared_ptr<RetiredChunk> MemoryChunk(std::uint64_t index, std::uint64_t first_version,
+                                          const TriangleMesh& mesh) {
+  auto chunk = std::make_shared<RetiredChunk>();
+  chunk->index = index;
+  chunk->run = 2;
+  chunk->first_version = first_version;
+  chunk->mesh = std::make_shared<const TriangleMesh>(mesh);
+  chunk->vertices = mesh.vertices.size();
+  chunk->triangles = mesh.triangles.size();
+  return chunk;
+}
+
+CameraPose PoseAt(std::uint64_t version, double x) {
+  CameraPose pose;
+  pose.version = version;
+  pose.time_ns = static_cast<TimestampNs>(version) * 100 * kNanosPerMilli;
+  pose.position_in_world = {x, 1.0, 2.0};
+  return pose;
+}
+
+// Version 5 of a map: chunk 1 (first in view 2), chunk 2 as two tile pieces
+// on disk (first in view 4), chunk 3 (view 5), a live part changed at 5,
+// and one trajectory pose per version.
+std::shared_ptr<MapView> ChangesView(const std::filesystem::path& dir) {
+  auto view = std::make_shared<MapView>();
+  view->version = 5;
+  view->live_version = 5;
+  view->frames = 12;
+  view->live = std::make_shared<const TriangleMesh>(Tetrahedra(2, 0.0));
+  view->retired.push_back(MemoryChunk(1, 2, Tetrahedra(3, 100.0)));
+  for (int piece = 0; piece < 2; ++piece) {
+    const TriangleMesh mesh = Tetrahedra(2, 200.0 + 50 * piece);
+    const std::filesystem::path path = dir / ("piece" + std::to_string(piece) + ".ply");
+    std::ofstream(path, std::ios::binary) << EncodePly(mesh, {});
+    auto entry = std::make_shared<RetiredChunk>();
+    entry->index = 2;
+    entry->run = 2;
+    entry->first_version = 4;
+    entry->path = path;
+    entry->vertices = mesh.vertices.size();
+    entry->triangles = mesh.triangles.size();
+    entry->has_tile = true;
+    view->retired.push_back(entry);
+  }
+  view->retired.push_back(MemoryChunk(3, 5, Tetrahedra(1, 300.0)));
+  auto block = std::make_shared<std::vector<CameraPose>>();
+  for (std::uint64_t v = 1; v <= 5; ++v) block->push_back(PoseAt(v, 10.0 * v));
+  view->trajectory.push_back(block);
+  view->has_camera = true;
+  view->camera = block->back();
+  return view;
+}
+
+// ?CHANGES from nothing gives the whole map (the same triangles as ?MESH),
+// each frozen chunk once under its id, its tile pieces joined; from the
+// current version nothing but the pose; from an intermediate version only
+// what was added after it.
+TEST_F(ServerTest, ChangesGiveWhatWasAddedSinceAVersion) {
+  query_.SetView(ChangesView(dir_.path()));
+  StartServer();
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  EXPECT_EQ(nlohmann::json::parse(client.Banner())["proto_minor"], 1);
+
+  const ChangesReply all = FetchChanges(client, 0, 0, kTimeout);
+  EXPECT_TRUE(all.complete);
+  EXPECT_EQ(all.version, 5U);
+  ASSERT_EQ(all.frozen.size(), 3U);
+  EXPECT_EQ(all.frozen[0].id, "r2-c1");
+  EXPECT_EQ(all.frozen[1].id, "r2-c2");
+  EXPECT_EQ(all.frozen[1].triangles.size(), 16U);  // both pieces
+  EXPECT_EQ(all.frozen[2].id, "r2-c3");
+  ASSERT_TRUE(all.live.has_value());
+  EXPECT_EQ(all.live->triangles.size(), 8U);
+  ASSERT_EQ(all.poses.size(), 5U);
+  EXPECT_DOUBLE_EQ(all.poses[2].position[0], 30.0);
+  ASSERT_TRUE(all.camera.has_value());
+  EXPECT_DOUBLE_EQ(all.camera->position[0], 50.0);
+  EXPECT_DOUBLE_EQ(all.camera->rotation_xyzw[3], 1.0);
+
+  std::multiset<TriangleKey> rebuilt;
+  for (const auto& mesh : all.frozen) AddTriangles(mesh, &rebuilt);
+  AddTriangles(*all.live, &rebuilt);
+  client.Send("?MESH;");
+  const auto header = nlohmann::json::parse(*client.ReadLine(kTimeout));
+  std::istringstream in(client.ReadBytes(header["bytes"].get<std::size_t>(), kTimeout));
+  EXPECT_EQ(rebuilt, TrianglesOf(ReadPly(in, "mesh")));
+
+  const ChangesReply none = FetchChanges(client, 5, 0, kTimeout);
+  EXPECT_TRUE(none.complete);
+  EXPECT_TRUE(none.frozen.empty());
+  EXPECT_FALSE(none.live.has_value());
+  EXPECT_TRUE(none.poses.empty());
+  EXPECT_TRUE(none.camera.has_value());
+  EXPECT_EQ(none.header["bytes"], 0);
+
+  const ChangesReply since3 = FetchChanges(client, 3, 0, kTimeout);
+  ASSERT_EQ(since3.frozen.size(), 2U);
+  EXPECT_EQ(since3.frozen[0].id, "r2-c2");
+  EXPECT_TRUE(since3.live.has_value());
+  EXPECT_EQ(since3.poses.size(), 2U);
+
+  // The live part unchanged since version 5: a later view (6) without new
+  // surface sends neither frozen chunks nor the live part.
+  auto later = std::make_shared<MapView>(*ChangesView(dir_.path()));
+  later->version = 6;
+  query_.SetView(later);
+  const ChangesReply unchanged = FetchChanges(client, 5, 0, kTimeout);
+  EXPECT_TRUE(unchanged.frozen.empty());
+  EXPECT_FALSE(unchanged.live.has_value());
+  EXPECT_EQ(unchanged.version, 6U);
+}
+
+// A byte bound splits the catch-up at version boundaries: every reply but
+// the last is incomplete, its version is the cursor of the next request,
+// every chunk arrives exactly once and the live part comes with the last.
+TEST_F(ServerTest, ChangesAreBoundedAndResumeFromTheirVersion) {
+  query_.SetView(ChangesView(dir_.path()));
+  StartServer();
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  std::uint64_t since = 0;
+  std::vector<std::string> ids;
+  int replies = 0, live = 0;
+  while (true) {
+    const ChangesReply part = FetchChanges(client, since, 100, kTimeout);
+    ++replies;
+    ASSERT_LT(replies, 10);
+    for (const auto& mesh : part.frozen) ids.push_back(mesh.id);
+    live += part.live.has_value() ? 1 : 0;
+    EXPECT_EQ(part.live.has_value(), part.complete);
+    since = part.version;
+    if (part.complete) break;
+  }
+  EXPECT_EQ(replies, 3);  // one version's chunk per reply: versions 2, 4, 5
+  EXPECT_EQ(ids, (std::vector<std::string>{"r2-c1", "r2-c2", "r2-c3"}));
+  EXPECT_EQ(live, 1);
+  EXPECT_EQ(since, 5U);
+}
+
+TEST_F(ServerTest, ChangesRejectBadParametersAndAnswerARestartFromZero) {
+  query_.SetView(ChangesView(dir_.path()));
+  StartServer();
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  for (const std::string bad :
+       {"?CHANGES={\"since\":-1};", "?CHANGES={\"since\":\"x\"};", "?CHANGES={\"max_bytes\":0};",
+        "?CHANGES={\"sinse\":1};", "?CHANGES=[];", "?CHANGES={\"since\":1.5};"}) {
+    EXPECT_EQ(Ask(client, bad)["class"], "ERROR") << bad;
+  }
+  // A client that saw version 40 of an earlier daemon gets everything again.
+  const ChangesReply reset = FetchChanges(client, 40, 0, kTimeout);
+  EXPECT_TRUE(reset.reset);
+  EXPECT_EQ(reset.frozen.size(), 3U);
+  EXPECT_EQ(Ask(client, "?STATS;")["server"]["changes_replies"], 1);
 }
 
 }  // namespace

@@ -110,6 +110,29 @@ TEST(MapPlyTest, RetiredChunksAndLiveMeshFormOneManifoldFile) {
   EXPECT_NEAR(mesh.vertices[0].x(), 10.0, 1e-6);  // retired first, in order
 }
 
+// ?CHANGES relies on first_version: a chunk appended after the view of
+// version V was taken is first in view V + 1, and its tile pieces on disk
+// keep that version (and its run and index, its id).
+TEST(MapPlyTest, ChunksCarryTheVersionOfTheirFirstView) {
+  testing::TempDir dir;
+  const auto storage = OpenStorage(dir.path());
+  ChunkStore store(storage.get());
+  store.Append(Tetrahedron({10, 0, 0}));
+  EXPECT_EQ(store.ChunksForView(5).size(), 1U);
+  store.Append(Tetrahedron({20, 0, 0}));
+  std::vector<std::shared_ptr<const RetiredChunk>> chunks = store.ChunksForView(6);
+  ASSERT_EQ(chunks.size(), 2U);
+  EXPECT_EQ(chunks[0]->first_version, 1U);
+  EXPECT_EQ(chunks[1]->first_version, 6U);
+  EXPECT_EQ(store.WritePending(), 2);
+  chunks = store.Chunks();
+  ASSERT_EQ(chunks.size(), 2U);
+  EXPECT_EQ(chunks[1]->mesh, nullptr);
+  EXPECT_EQ(chunks[1]->first_version, 6U);
+  EXPECT_EQ(chunks[1]->index, 2U);
+  EXPECT_EQ(chunks[1]->run, storage->Run());
+}
+
 TEST(MapPlyTest, CropKeepsTrianglesNearTheCentreAndSizeCapHolds) {
   auto view = ViewOf(Tetrahedron({0, 0, 0}), 1);
   auto far = std::make_shared<RetiredChunk>();

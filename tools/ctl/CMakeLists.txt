@@ -1,6 +1,6 @@
-add_library(edgecarve_query_client STATIC query_client.cc)
+add_library(edgecarve_query_client STATIC query_client.cc changes_reply.cc)
 target_include_directories(edgecarve_query_client PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(edgecarve_query_client PUBLIC edgecarve_common)
+target_link_libraries(edgecarve_query_client PUBLIC edgecarve_common nlohmann_json::nlohmann_json)
 edgecarve_target_defaults(edgecarve_query_client)
 
 edgecarve_add_executable(NAME edgecarvectl SRCS main.cc ctl_text.cc export_command.cc

@@ -43,6 +43,18 @@ const std::vector<CommandHelp> kCommands = {
      "Example:\n"
      "  edgecarvectl mesh -o map.ply\n"
      "  edgecarvectl mesh --center 10,0,0 --radius 30 -o part.ply\n"},
+    {"changes", "what changed in the map since a version (frozen chunks, live part, poses)",
+     "edgecarvectl [--socket PATH] [--json] changes [--since VERSION]",
+     "Asks ?CHANGES (docs/DAEMON.md, \"Query protocol\"): the frozen chunks added\n"
+     "since map version VERSION (default 0: all of them), the live part if it\n"
+     "changed, the newest camera pose and the trajectory poses since then. Prints\n"
+     "one line per chunk and a summary with the version to pass next time;\n"
+     "--json prints the CHANGES header (the meshes are not printed). Replies are\n"
+     "bounded by the daemon's server.max_mesh_bytes; an incomplete one says so.\n"
+     "\n"
+     "Example:\n"
+     "  edgecarvectl changes\n"
+     "  edgecarvectl changes --since 42\n"},
     {"snapshot", "ask the daemon to write a snapshot now",
      "edgecarvectl [--socket PATH] [--json] snapshot",
      "Queues a snapshot (mesh-NNNNNN.ply in the state directory, latest.ply\n"

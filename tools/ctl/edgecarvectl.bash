@@ -4,7 +4,7 @@ _edgecarvectl() {
   local cur prev words cword
   _init_completion || return
 
-  local commands="status stats mesh snapshot watch export help"
+  local commands="status stats mesh changes snapshot watch export help"
   local global="--socket --json -x --help"
   case $prev in
     --socket)
@@ -19,7 +19,7 @@ _edgecarvectl() {
     --state-dir)
       _filedir -d
       return ;;
-    -x | -n | --center | --radius | --map | --run)
+    -x | -n | --center | --radius | --map | --run | --since)
       return ;;
   esac
 
@@ -27,7 +27,7 @@ _edgecarvectl() {
   local i command=""
   for ((i = 1; i < cword; i++)); do
     case ${words[i]} in
-      --socket | -o | -x | -n | --center | --radius | --state-dir | --map | --run) ((i++)) ;;
+      --socket | -o | -x | -n | --center | --radius | --state-dir | --map | --run | --since) ((i++)) ;;
       -*) ;;
       *) command=${words[i]}; break ;;
     esac
@@ -37,6 +37,7 @@ _edgecarvectl() {
     "") COMPREPLY=($(compgen -W "$commands $global" -- "$cur")) ;;
     help) COMPREPLY=($(compgen -W "${commands% help}" -- "$cur")) ;;
     mesh) COMPREPLY=($(compgen -W "-o --center --radius $global" -- "$cur")) ;;
+    changes) COMPREPLY=($(compgen -W "--since $global" -- "$cur")) ;;
     watch) COMPREPLY=($(compgen -W "-n $global" -- "$cur")) ;;
     export) COMPREPLY=($(compgen -W "-o --state-dir --map --run --help" -- "$cur")) ;;
     *) COMPREPLY=($(compgen -W "$global" -- "$cur")) ;;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/common/error.h"
+#include "tools/ctl/changes_reply.h"
 #include "tools/ctl/ctl_text.h"
 #include "tools/ctl/export_command.h"
 #include "tools/ctl/query_client.h"
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
   if (const char* env = std::getenv("EDGECARVE_SOCKET"); env != nullptr && *env != '\0') {
     socket_path = env;
   }
-  std::string command, output, center, radius;
+  std::string command, output, center, radius, since = "0";
   long count = -1;
   double seconds = -1.0;
   bool json_output = false, help = false;
@@ -71,6 +72,8 @@ int main(int argc, char** argv) {
       if (!value(&center)) return Usage("--center needs X,Y,Z");
     } else if (arg == "--radius") {
       if (!value(&radius)) return Usage("--radius needs metres");
+    } else if (arg == "--since") {
+      if (!value(&since)) return Usage("--since needs a map version");
     } else if (arg == "-n") {
       if (!value(&v)) return Usage("-n needs a count");
       char* end = nullptr;
@@ -154,6 +157,39 @@ int main(int argc, char** argv) {
                      reply.value("cropped", false) ? ", cropped" : "",
                      output == "-" ? "standard output" : output.c_str());
       }
+      return 0;
+    }
+    if (command == "changes") {
+      char* end = nullptr;
+      const unsigned long long version = std::strtoull(since.c_str(), &end, 10);
+      if (since.empty() || *end != '\0' || since[0] == '-') {
+        return Usage("--since needs a map version (an integer >= 0)");
+      }
+      const edgecarve::ChangesReply reply = edgecarve::FetchChanges(client, version, 0, timeout_ns);
+      if (json_output) {
+        std::printf("%s\n", reply.header.dump().c_str());
+        return 0;
+      }
+      std::uint64_t triangles = 0;
+      for (const auto& mesh : reply.frozen) {
+        std::printf("frozen %s: %zu vertices, %zu triangles\n", mesh.id.c_str(),
+                    mesh.vertices.size(), mesh.triangles.size());
+        triangles += mesh.triangles.size();
+      }
+      if (reply.live) {
+        std::printf("live: %zu vertices, %zu triangles\n", reply.live->vertices.size(),
+                    reply.live->triangles.size());
+      }
+      if (reply.camera) {
+        std::printf("camera at %.3f %.3f %.3f (time_ns %lld)\n", reply.camera->position[0],
+                    reply.camera->position[1], reply.camera->position[2],
+                    static_cast<long long>(reply.camera->time_ns));
+      }
+      std::printf("version %llu%s: %zu frozen chunk(s) (%llu triangles), live %s, %zu pose(s)\n",
+                  static_cast<unsigned long long>(reply.version),
+                  reply.complete ? "" : " (incomplete: ask again with --since it)",
+                  reply.frozen.size(), static_cast<unsigned long long>(triangles),
+                  reply.live ? "changed" : "unchanged", reply.poses.size());
       return 0;
     }
     if (command == "watch") {
