@@ -42,3 +42,16 @@ edgecarve_add_test(NAME integration/traffic SRCS traffic_test.cc
   LINK edgecarve_test_support edgecarve_frontend edgecarve_carving edgecarve_sim edgecarve_eval
        edgecarve_replay edgecarve_mesh
   LABELS integration TIMEOUT 300)
+
+# edgecarve-foxglove against Foxglove's official client (node + npm packages
+# in <build>/foxglove-node; skips with the install command when absent, fails
+# instead under EDGECARVE_REQUIRE_FOXGLOVE_CLIENT, which CI sets).
+if(TARGET edgecarve-foxglove)
+  edgecarve_add_test(NAME integration/foxglove SRCS foxglove_test.cc
+    LINK edgecarve_integration_support edgecarve_mesh nlohmann_json::nlohmann_json
+    LABELS integration TIMEOUT 300)
+  target_compile_definitions(test_integration_foxglove PRIVATE
+    EDGECARVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    EDGECARVE_FOXGLOVE_NODE_DIR="${PROJECT_BINARY_DIR}/foxglove-node")
+  add_dependencies(test_integration_foxglove edgecarved edgecarvectl edgecarve-sim edgecarve-foxglove)
+endif()

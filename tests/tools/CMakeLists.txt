@@ -2,3 +2,4 @@
 add_subdirectory(bench)
 add_subdirectory(eval)
 add_subdirectory(sim)
+add_subdirectory(foxglove)
