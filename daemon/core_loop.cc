@@ -149,6 +149,19 @@ void CoreLoop::ProcessOne(const Frame& frame) {
   // The frame was processed: the recording gets it with the pose it used.
   if (inputs_.recorder != nullptr) inputs_.recorder->Offer(frame, world_from_vehicle);
   counters_.frames_processed.fetch_add(1, std::memory_order_relaxed);
+  // The picture for viewers: one copy of the image per view period at most
+  // (a KITTI frame is 466 kB, a copy well under a millisecond).
+  const DurationNs view_period_ns =
+      static_cast<DurationNs>(options_.snapshots.view_period_s * kNanosPerSecond);
+  if (MonotonicNowNs() - picture_taken_ns_ >= view_period_ns) {
+    auto picture = std::make_shared<CameraPicture>();
+    picture->time_ns = frame.time_ns;
+    picture->sequence = frame.sequence;
+    picture->image = frame.image;
+    picture->edge_points = builder_->TrackedPixels();
+    picture_ = std::move(picture);
+    picture_taken_ns_ = MonotonicNowNs();
+  }
   have_camera_ = true;
   camera_.time_ns = frame.time_ns;
   camera_.position_in_world = world_from_camera.translation();
@@ -226,6 +239,7 @@ void CoreLoop::Publish() {
     view->camera =
         trajectory_open_.empty() ? trajectory_sealed_.back()->back() : trajectory_open_.back();
   }
+  view->picture = picture_;
   view->trajectory = trajectory_sealed_;
   if (!trajectory_open_.empty()) {
     view->trajectory.push_back(std::make_shared<const std::vector<CameraPose>>(trajectory_open_));

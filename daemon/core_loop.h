@@ -96,6 +96,8 @@ class CoreLoop {
   TimestampNs trajectory_last_ns_ = 0;
   TrajectoryBlocks trajectory_sealed_;
   std::vector<CameraPose> trajectory_open_;
+  std::shared_ptr<const CameraPicture> picture_;
+  TimestampNs picture_taken_ns_ = 0;  // monotonic
   mutable std::mutex view_mutex_;
   std::shared_ptr<const MapView> view_;
   std::thread thread_;

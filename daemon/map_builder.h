@@ -5,8 +5,11 @@
 // Threading: every call comes from the core thread.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "core/common/image.h"
 #include "core/common/pose.h"
@@ -59,6 +62,9 @@ class MapBuilder {
   // A copy of the live surface (the caller publishes it).
   virtual std::shared_ptr<const TriangleMesh> LiveMesh() = 0;
   virtual MapCounts Counts() const = 0;
+  // The edge-points tracked in the latest frame, in pixels (for display;
+  // builders without a front-end have none).
+  virtual std::vector<Eigen::Vector2f> TrackedPixels() const { return {}; }
 };
 
 }  // namespace edgecarve

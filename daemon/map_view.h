@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/common/geo.h"
+#include "core/common/image.h"
 #include "core/common/time.h"
 #include "core/mesh/triangle_mesh.h"
 
@@ -58,6 +59,15 @@ struct CameraPose {
 // cheap however long the drive.
 using TrajectoryBlocks = std::vector<std::shared_ptr<const std::vector<CameraPose>>>;
 
+// The newest camera image the core kept for display, with the edge-points
+// tracked in it; copied at most once per view_period_s (daemon/core_loop.cc).
+struct CameraPicture {
+  TimestampNs time_ns = 0;
+  std::uint64_t sequence = 0;
+  GrayImage image;
+  std::vector<Eigen::Vector2f> edge_points;  // pixels
+};
+
 struct MapView {
   std::shared_ptr<const TriangleMesh> live;                  // never null
   std::vector<std::shared_ptr<const RetiredChunk>> retired;  // in retirement order
@@ -69,7 +79,8 @@ struct MapView {
   std::uint64_t live_version = 0;  // the version at which `live` last changed
   bool has_camera = false;         // `camera` holds the newest frame's pose
   CameraPose camera;
-  TrajectoryBlocks trajectory;  // one pose per view that had a new frame
+  TrajectoryBlocks trajectory;                   // one pose per view that had a new frame
+  std::shared_ptr<const CameraPicture> picture;  // null until a frame was processed
   // This run's chunks numbered below this are in `retired`, not in `live`.
   std::uint64_t next_chunk = 0;
 

@@ -48,6 +48,7 @@ class EdgecarvePipeline final : public MapBuilder {
   void Finish() override;
   std::shared_ptr<const TriangleMesh> LiveMesh() override;
   MapCounts Counts() const override;
+  std::vector<Eigen::Vector2f> TrackedPixels() const override { return frontend_.TrackedPixels(); }
 
   std::uint64_t BackendFailures() const;
 

@@ -5,7 +5,7 @@
 //   {"class":"VERSION","release":"0.1.0","proto_major":1,"proto_minor":1}
 // Requests are one per line, "?NAME;" or "?NAME={json};":
 //   ?VERSION;  ?STATUS;  ?STATS;  ?SNAPSHOT;  ?MESH;  ?MESH={"center":[x,y,z],"radius":r};
-//   ?WATCH={"enable":true};  ?CHANGES={"since":V};  (daemon/changes.h)
+//   ?WATCH={"enable":true};  ?CHANGES={"since":V};  (daemon/changes.h)  ?IMAGE;
 // A MESH reply is a JSON header line {"class":"MESH","bytes":N,...} followed
 // by exactly N bytes of binary PLY. Malformed requests get
 // {"class":"ERROR","message":...} and the connection stays usable.
@@ -22,7 +22,7 @@
 namespace edgecarve {
 
 inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 1;  // 1: ?CHANGES
+inline constexpr int kProtoMinor = 1;  // 1: ?CHANGES, ?IMAGE
 
 struct Request {
   std::string name;       // "STATUS", "MESH", ...

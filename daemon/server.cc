@@ -17,6 +17,7 @@
 #include "core/common/log.h"
 #include "daemon/changes.h"
 #include "daemon/map_ply.h"
+#include "daemon/picture_jpeg.h"
 #include "daemon/protocol.h"
 
 namespace edgecarve {
@@ -357,6 +358,8 @@ void Server::Handle(Client& client, const std::string& line) {
                          {"errors", counters_.errors.load()},
                          {"slow_disconnects", counters_.slow_disconnects.load()},
                          {"changes_replies", counters_.changes_replies.load()},
+                         {"image_replies", counters_.image_replies.load()},
+                         {"images_encoded", counters_.images_encoded.load()},
                          {"bytes_out", counters_.bytes_out.load()}};
       Queue(client, JsonLine(stats));
     } else if (request.name == "SNAPSHOT") {
@@ -381,6 +384,25 @@ void Server::Handle(Client& client, const std::string& line) {
       std::string reply = EncodeChanges(*query_->View(), changes);
       counters_.changes_replies.fetch_add(1);
       Queue(client, std::move(reply));
+    } else if (request.name == "IMAGE") {
+      const std::shared_ptr<const MapView> view = query_->View();
+      if (!view->picture) throw InputError("", "IMAGE: no frame processed yet");
+      if (view->picture != jpeg_picture_) {
+        jpeg_ = EncodePictureJpeg(*view->picture);
+        jpeg_picture_ = view->picture;
+        counters_.images_encoded.fetch_add(1);
+      }
+      const CameraPicture& picture = *view->picture;
+      nlohmann::json header = {{"class", "IMAGE"},
+                               {"bytes", jpeg_.size()},
+                               {"format", "jpeg"},
+                               {"time_ns", picture.time_ns},
+                               {"sequence", picture.sequence},
+                               {"width", picture.image.width},
+                               {"height", picture.image.height},
+                               {"edge_points", picture.edge_points.size()}};
+      counters_.image_replies.fetch_add(1);
+      Queue(client, JsonLine(header) + jpeg_);
     } else if (request.name == "MESH") {
       const std::optional<MapCrop> crop = CropOf(request.params);
       const std::shared_ptr<const MapView> view = query_->View();

@@ -59,6 +59,8 @@ struct ServerCounters {
   std::atomic<std::uint64_t> errors{0};  // ERROR replies
   std::atomic<std::uint64_t> mesh_replies{0};
   std::atomic<std::uint64_t> changes_replies{0};
+  std::atomic<std::uint64_t> image_replies{0};
+  std::atomic<std::uint64_t> images_encoded{0};    // at most one per picture the core kept
   std::atomic<std::uint64_t> slow_disconnects{0};  // dropped for not reading
   std::atomic<std::uint64_t> bytes_out{0};
   std::atomic<int> clients{0};
@@ -129,6 +131,10 @@ class Server {
   std::mutex broadcast_mutex_;
   std::vector<std::string> broadcasts_;
   ServerCounters counters_;
+  // The JPEG of the last picture asked for (server thread only): each
+  // picture is encoded once however many clients ask.
+  std::shared_ptr<const CameraPicture> jpeg_picture_;
+  std::string jpeg_;
   std::thread thread_;
 };
 

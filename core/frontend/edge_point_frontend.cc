@@ -51,6 +51,15 @@ const FrontendStats& EdgePointFrontend::Totals() const { return impl_->totals; }
 const FrontendTimings& EdgePointFrontend::TotalTimings() const { return impl_->total_timings; }
 int EdgePointFrontend::ActiveTracks() const { return static_cast<int>(impl_->active.size()); }
 
+std::vector<Eigen::Vector2f> EdgePointFrontend::TrackedPixels() const {
+  std::vector<Eigen::Vector2f> pixels;
+  pixels.reserve(impl_->active.size());
+  for (const Track& track : impl_->active) {
+    if (!track.observations.empty()) pixels.push_back(track.observations.back().pixel);
+  }
+  return pixels;
+}
+
 void EdgePointFrontend::Impl::Validate(const Frame& frame, const Rigid3d& world_from_camera) const {
   const std::string where = "frontend frame " + std::to_string(frame.sequence);
   if (frame.image.width != intrinsics.width || frame.image.height != intrinsics.height ||

@@ -59,7 +59,7 @@ namespace edgecarve {
   X(int, new_tracks, kSum, "tracks started")                                               \
   /* Estimation (keyframes and Finish). */                                                 \
   X(int, estimated, kSum, "tracks sent to estimation")                                     \
-  X(int, rejected_non_finite, kSum, "NaN/inf in a measurement, a pose or the solution")                                 \
+  X(int, rejected_non_finite, kSum, "NaN/inf in a measurement, a pose or the solution")    \
   X(int, rejected_degenerate, kSum, "too few observations or degenerate geometry")         \
   X(int, rejected_small_angle, kSum, "triangulation angle below the minimum")              \
   X(int, rejected_behind_camera, kSum,                                                     \
@@ -137,6 +137,8 @@ class EdgePointFrontend {
   const FrontendStats& Totals() const;
   const FrontendTimings& TotalTimings() const;
   int ActiveTracks() const;
+  // The pixel of every live track in the latest frame (for display).
+  std::vector<Eigen::Vector2f> TrackedPixels() const;
 
  private:
   struct Impl;

@@ -8,7 +8,7 @@ edgecarve_add_test(NAME daemon/core_loop SRCS core_loop_test.cc LINK edgecarve_d
 edgecarve_add_test(NAME daemon/snapshots SRCS snapshot_test.cc LINK edgecarve_daemon
   LABELS threads)
 edgecarve_add_test(NAME daemon/server SRCS server_test.cc
-  LINK edgecarve_daemon edgecarve_query_client LABELS threads)
+  LINK edgecarve_daemon edgecarve_query_client opencv_core opencv_imgcodecs LABELS threads)
 edgecarve_add_test(NAME daemon/systemd_units SRCS systemd_units_test.cc LINK edgecarve_daemon)
 target_compile_definitions(test_daemon_systemd_units PRIVATE
   EDGECARVE_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")

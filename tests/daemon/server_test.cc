@@ -1,6 +1,7 @@
 #include "daemon/server.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -558,6 +559,47 @@ TEST_F(ServerTest, ChangesRejectBadParametersAndAnswerARestartFromZero) {
   EXPECT_TRUE(reset.reset);
   EXPECT_EQ(reset.frozen.size(), 3U);
   EXPECT_EQ(Ask(client, "?STATS;")["server"]["changes_replies"], 1);
+}
+
+// ?IMAGE: the newest picture as a JPEG of its size, encoded once per
+// picture; an error before there is one.
+TEST_F(ServerTest, ImageIsTheNewestPictureAsJpeg) {
+  StartServer();
+  QueryClient client;
+  client.Connect(Path(), kTimeout);
+  EXPECT_EQ(Ask(client, "?IMAGE;")["class"], "ERROR");
+  auto view = ChangesView(dir_.path());
+  auto picture = std::make_shared<CameraPicture>();
+  picture->time_ns = 77;
+  picture->sequence = 5;
+  picture->image = GrayImage(64, 48);
+  for (std::size_t i = 0; i < picture->image.pixels.size(); ++i) {
+    picture->image.pixels[i] = static_cast<std::uint8_t>(90 + i % 16);
+  }
+  picture->edge_points = {{10.f, 10.f}, {30.5f, 20.f}};
+  view->picture = picture;
+  query_.SetView(view);
+  for (int round = 0; round < 2; ++round) {
+    const auto header = Ask(client, "?IMAGE;");
+    ASSERT_EQ(header["class"], "IMAGE");
+    EXPECT_EQ(header["format"], "jpeg");
+    EXPECT_EQ(header["width"], 64);
+    EXPECT_EQ(header["edge_points"], 2);
+    EXPECT_EQ(header["time_ns"], 77);
+    const std::string bytes = client.ReadBytes(header["bytes"].get<std::size_t>(), kTimeout);
+    const std::vector<std::uint8_t> data(bytes.begin(), bytes.end());
+    const cv::Mat decoded = cv::imdecode(data, cv::IMREAD_COLOR);
+    EXPECT_EQ(decoded.cols, 64);
+    EXPECT_EQ(decoded.rows, 48);
+    // A drawn edge-point: green dominates on its disc, grey elsewhere.
+    const cv::Vec3b at = decoded.at<cv::Vec3b>(10, 10);
+    EXPECT_GT(at[1], at[0] + 60);
+    const cv::Vec3b away = decoded.at<cv::Vec3b>(40, 50);
+    EXPECT_LT(std::abs(away[1] - away[0]), 20);
+  }
+  const auto stats = Ask(client, "?STATS;");
+  EXPECT_EQ(stats["server"]["image_replies"], 2);
+  EXPECT_EQ(stats["server"]["images_encoded"], 1);
 }
 
 }  // namespace

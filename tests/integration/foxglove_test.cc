@@ -305,11 +305,16 @@ TEST_F(FoxgloveTest, OfficialClientRebuildsTheDaemonsMap) {
   // Incremental: several mesh messages while the map grew, never the whole map each time.
   EXPECT_GE(summary["counts"]["/edgecarve/mesh"].get<int>(), 3);
 
-  const std::vector<std::string> topics = {"/edgecarve/log",        "/edgecarve/mesh",
-                                           "/edgecarve/stats",      "/edgecarve/status",
-                                           "/edgecarve/trajectory", "/tf"};
+  const std::vector<std::string> topics = {"/edgecarve/image",
+                                           "/edgecarve/log",
+                                           "/edgecarve/mesh",
+                                           "/edgecarve/stats",
+                                           "/edgecarve/status",
+                                           "/edgecarve/trajectory",
+                                           "/tf"};
   EXPECT_EQ(summary["topics"].get<std::vector<std::string>>(), topics);
-  for (const char* topic : {"/edgecarve/mesh", "/tf", "/edgecarve/trajectory", "/edgecarve/log"}) {
+  for (const char* topic :
+       {"/edgecarve/mesh", "/tf", "/edgecarve/trajectory", "/edgecarve/log", "/edgecarve/image"}) {
     EXPECT_TRUE(summary["advertised_checked"].value(topic, false)) << topic;
   }
   EXPECT_GT(summary["transforms"].get<int>(), 3);
@@ -317,6 +322,11 @@ TEST_F(FoxgloveTest, OfficialClientRebuildsTheDaemonsMap) {
   EXPECT_EQ(summary["last_transform"]["child_frame_id"], "camera");
   EXPECT_GT(summary["poses"].get<int>(), 3);
   EXPECT_TRUE(summary["stats_has_bridge"].get<bool>());
+  // The camera image at 2 Hz of the 4 s replay: a JPEG in the camera frame.
+  EXPECT_GE(summary["images"].get<int>(), 2);
+  EXPECT_EQ(summary["image_format"], "jpeg");
+  EXPECT_TRUE(summary["image_is_jpeg"].get<bool>());
+  EXPECT_EQ(summary["image_frame"], "camera");
   bool saw_finished_log = false;
   for (const auto& line : summary["logs"]) {
     saw_finished_log |= line.get<std::string>().find("-> finished") != std::string::npos;

@@ -30,6 +30,7 @@ enum ChannelId : std::uint32_t {
   kStatus = 4,
   kStats = 5,
   kLog = 6,
+  kImage = 7,
 };
 
 constexpr DurationNs kQueryTimeoutNs = 10 * kNanosPerSecond;
@@ -47,6 +48,8 @@ std::vector<Channel> Channels() {
       {kStats, "/edgecarve/stats", "json", "edgecarve.Stats", object_schema, "jsonschema"},
       {kLog, "/edgecarve/log", "protobuf", "foxglove.Log", SchemaBase64("foxglove.Log"),
        "protobuf"},
+      {kImage, "/edgecarve/image", "protobuf", "foxglove.CompressedImage",
+       SchemaBase64("foxglove.CompressedImage"), "protobuf"},
   };
 }
 
@@ -175,6 +178,9 @@ class Bridge::Impl {
     if (it == serial_of_.end()) return;
     const std::uint64_t serial = it->second;
     serial_of_.erase(it);
+    for (const auto& [id, channel] : connections_[serial].subscriptions) {
+      if (channel == kImage) image_subscribers_.fetch_sub(1);
+    }
     connections_.erase(serial);
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -211,7 +217,7 @@ class Bridge::Impl {
     websocketpp::lib::error_code ec;
     if (const auto* subscribe = std::get_if<Subscribe>(&request)) {
       for (const auto& [id, channel] : subscribe->subscriptions) {
-        if (channel < kMesh || channel > kLog || connection.subscriptions.count(id) != 0) {
+        if (channel < kMesh || channel > kImage || connection.subscriptions.count(id) != 0) {
           server_.send(h,
                        StatusJson(1, "subscription " + std::to_string(id) + " to channel " +
                                          std::to_string(channel) + " refused"),
@@ -219,6 +225,7 @@ class Bridge::Impl {
           continue;
         }
         connection.subscriptions[id] = channel;
+        if (channel == kImage) image_subscribers_.fetch_add(1);
         if (channel == kMesh) {
           std::lock_guard<std::mutex> lock(mutex_);
           cursors_[{serial, id}] = MeshCursor{};  // a new subscriber gets the whole map once
@@ -227,7 +234,10 @@ class Bridge::Impl {
       wake_.notify_all();
     } else if (const auto* unsubscribe = std::get_if<Unsubscribe>(&request)) {
       for (const std::uint32_t id : unsubscribe->subscription_ids) {
-        connection.subscriptions.erase(id);
+        const auto sub = connection.subscriptions.find(id);
+        if (sub == connection.subscriptions.end()) continue;
+        if (sub->second == kImage) image_subscribers_.fetch_sub(1);
+        connection.subscriptions.erase(sub);
         std::lock_guard<std::mutex> lock(mutex_);
         cursors_.erase({serial, id});
       }
@@ -383,16 +393,45 @@ class Bridge::Impl {
     }
   }
 
+  // One line of the traffic counters (docs/FOXGLOVE.md measures with it).
+  void Report(TimestampNs now) {
+    const std::uint64_t bytes = counters_.bytes_sent.load();
+    const double seconds = static_cast<double>(now - report_last_ns_) / kNanosPerSecond;
+    EC_LOG(kInfo, "foxglove") << "report: viewers " << counters_.viewers.load() << ", map version "
+                              << counters_.map_version.load() << ", bytes sent " << bytes << " ("
+                              << static_cast<std::uint64_t>(
+                                     seconds > 0 ? (bytes - report_last_bytes_) / seconds : 0)
+                              << " B/s), messages " << counters_.messages_sent.load()
+                              << ", dropped " << counters_.dropped_messages.load();
+    report_last_ns_ = now;
+    report_last_bytes_ = bytes;
+  }
+
   void Session(QueryClient& client) {
     TimestampNs next_status = 0;
+    TimestampNs next_report = MonotonicNowNs();
+    const auto report_ns = static_cast<DurationNs>(options_.report_period_s * kNanosPerSecond);
     const auto poll_ns = static_cast<DurationNs>(options_.poll_period_s * kNanosPerSecond);
     const auto status_ns = static_cast<DurationNs>(options_.status_period_s * kNanosPerSecond);
+    const DurationNs image_ns =
+        options_.image_rate_hz > 0
+            ? static_cast<DurationNs>(kNanosPerSecond / options_.image_rate_hz)
+            : 0;
+    TimestampNs next_image = 0;
     while (!Stopping()) {
       const TimestampNs tick = MonotonicNowNs();
       PollChanges(client);
       if (tick >= next_status) {
         next_status = tick + status_ns;
         PollStatus(client);
+      }
+      if (image_ns > 0 && tick >= next_image && image_subscribers_.load() > 0) {
+        next_image = tick + image_ns;
+        PollImage(client);
+      }
+      if (report_ns > 0 && tick >= next_report) {
+        next_report = tick + report_ns;
+        Report(tick);
       }
       if (!SleepUntil(tick + poll_ns)) return;
     }
@@ -464,6 +503,25 @@ class Bridge::Impl {
     }
   }
 
+  // The newest camera image, when it is newer than the last one sent.
+  void PollImage(QueryClient& client) {
+    client.Send("?IMAGE;");
+    const std::optional<std::string> line = client.ReadLine(kQueryTimeoutNs);
+    if (!line) throw InputError(options_.socket_path, "timed out waiting for a reply");
+    const nlohmann::json header = nlohmann::json::parse(*line, nullptr, false);
+    if (header.is_discarded() || !header.is_object()) {
+      throw InputError(options_.socket_path, "malformed reply: " + line->substr(0, 200));
+    }
+    if (header.value("class", "") != "IMAGE") return;  // no frame yet
+    const std::string jpeg =
+        client.ReadBytes(header.at("bytes").get<std::size_t>(), kQueryTimeoutNs);
+    const auto time_ns = header.value("time_ns", TimestampNs{0});
+    if (time_ns == last_image_ns_) return;
+    last_image_ns_ = time_ns;
+    PostBroadcast(kImage, static_cast<std::uint64_t>(time_ns),
+                  EncodeCompressedImage(time_ns, jpeg));
+  }
+
   void PollStatus(QueryClient& client) {
     const TimestampNs now = RealtimeNowNs();
     for (const char* request : {"?STATUS;", "?STATS;"}) {
@@ -519,13 +577,17 @@ class Bridge::Impl {
   std::vector<ReplyPose> trajectory_;
   bool trajectory_changed_ = false;
   TimestampNs last_camera_ns_ = 0;
+  TimestampNs last_image_ns_ = 0;
   std::string last_state_;
+  TimestampNs report_last_ns_ = 0;
+  std::uint64_t report_last_bytes_ = 0;
 
   // Shared (see the class comment).
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stopping_ = false;
   std::map<SubKey, MeshCursor> cursors_;
+  std::atomic<int> image_subscribers_{0};  // written by the WebSocket thread
 
   std::thread ws_thread_;
   std::thread daemon_thread_;

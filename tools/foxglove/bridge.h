@@ -8,8 +8,9 @@
 //   connection.
 // - the daemon thread owns the QueryClient, the trajectory and the encoders:
 //   every poll_period_s it asks ?CHANGES once per distinct mesh cursor
-//   (viewers in step share one request), encodes the messages and posts them
-//   to the WebSocket thread.
+//   (viewers in step share one request), asks ?IMAGE at image_rate_hz while
+//   someone subscribes to images, encodes the messages and posts them to the
+//   WebSocket thread.
 // - the mesh cursors of the subscribers are the only shared state, under
 //   mutex_: `requested` (set by the daemon thread when it posts a part) and
 //   `delivered` (set by the WebSocket thread when the part was queued). A

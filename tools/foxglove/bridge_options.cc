@@ -18,8 +18,14 @@ void BridgeOptions::Check() const {
   if (!(Positive(reconnect_period_s) && reconnect_period_s <= 60)) {
     throw BadOption("reconnect_period_s", reconnect_period_s, "must be in (0, 60]");
   }
+  if (!(NonNegative(image_rate_hz) && image_rate_hz <= 30)) {
+    throw BadOption("image_rate_hz", image_rate_hz, "must be in [0, 30]");
+  }
   if (!(Positive(status_period_s) && status_period_s <= 3600)) {
     throw BadOption("status_period_s", status_period_s, "must be in (0, 3600]");
+  }
+  if (!(NonNegative(report_period_s) && report_period_s <= 3600)) {
+    throw BadOption("report_period_s", report_period_s, "must be in [0, 3600]");
   }
   if (changes_max_bytes < 4096) {
     throw BadOption("changes_max_bytes", changes_max_bytes, "must be >= 4096");
@@ -59,7 +65,8 @@ std::string BridgeUsage() {
          "foxglove.websocket.v1): in Foxglove, Open connection -> Foxglove WebSocket ->\n"
          "ws://127.0.0.1:8765. Channels: /edgecarve/mesh (foxglove.SceneUpdate),\n"
          "/tf (foxglove.FrameTransform world -> camera), /edgecarve/trajectory\n"
-         "(foxglove.PosesInFrame), /edgecarve/status and /edgecarve/stats (JSON),\n"
+         "(foxglove.PosesInFrame), /edgecarve/image (foxglove.CompressedImage, JPEG\n"
+         "with the edge-points), /edgecarve/status and /edgecarve/stats (JSON),\n"
          "/edgecarve/log (foxglove.Log). docs/FOXGLOVE.md describes them.\n"
          "\n"
          "  --socket PATH          the daemon's socket [$EDGECARVE_SOCKET, else "
@@ -67,7 +74,9 @@ std::string BridgeUsage() {
          "  --address ADDR         address to listen on [127.0.0.1]\n"
          "  --port N               TCP port, 0 = any free one (printed) [8765]\n"
          "  --poll-period S        seconds between change requests to the daemon [0.2]\n"
+         "  --image-rate HZ        camera images per second, 0 = none [2]\n"
          "  --status-period S      seconds between STATUS/STATS messages [1]\n"
+         "  --report-period S      log the traffic counters every S seconds, 0 = never [0]\n"
          "  --color height|normal  mesh colour: by height or by face normal [height]\n"
          "  --height-range MIN,MAX heights (m) of the ends of the colour scale [-3,12]\n"
          "  --max-queue-bytes N    unsent bytes per viewer before messages are dropped [16777216]\n"
@@ -116,9 +125,15 @@ std::string ParseBridgeArgs(const std::vector<std::string>& args, BridgeOptions*
     } else if (arg == "--poll-period") {
       if (!number(value, &d)) return "--poll-period needs seconds, got '" + value + "'";
       options->poll_period_s = d;
+    } else if (arg == "--image-rate") {
+      if (!number(value, &d)) return "--image-rate needs Hz, got '" + value + "'";
+      options->image_rate_hz = d;
     } else if (arg == "--status-period") {
       if (!number(value, &d)) return "--status-period needs seconds, got '" + value + "'";
       options->status_period_s = d;
+    } else if (arg == "--report-period") {
+      if (!number(value, &d)) return "--report-period needs seconds, got '" + value + "'";
+      options->report_period_s = d;
     } else if (arg == "--color") {
       if (value == "height") {
         options->color = MeshColor::kHeight;

@@ -17,7 +17,9 @@ struct BridgeOptions {
   std::string socket_path = "/run/edgecarve.sock";  // the daemon's query socket
   double poll_period_s = 0.2;                       // how often the daemon is asked for changes (s)
   double reconnect_period_s = 1.0;  // wait before connecting to the daemon again (s)
+  double image_rate_hz = 2.0;       // camera images (JPEG) per second, 0 = none (Hz)
   double status_period_s = 1.0;     // STATUS / STATS messages (s)
+  double report_period_s = 0.0;     // a log line of the traffic counters this often, 0 = never (s)
   // Payload bound of one ?CHANGES request: a viewer catching up on a large
   // map gets it in parts of about this size per poll (bytes).
   std::int64_t changes_max_bytes = 1 << 20;

@@ -150,6 +150,15 @@ std::string EncodePosesInFrame(const std::vector<ReplyPose>& poses, TimestampNs 
   return Serialize(message);
 }
 
+std::string EncodeCompressedImage(TimestampNs time_ns, const std::string& jpeg) {
+  ::foxglove::CompressedImage image;
+  SetTime(time_ns, image.mutable_timestamp());
+  image.set_frame_id(kCameraFrame);
+  image.set_data(jpeg);
+  image.set_format("jpeg");
+  return Serialize(image);
+}
+
 std::string EncodeLog(TimestampNs time_ns, int level, const std::string& name,
                       const std::string& message) {
   ::foxglove::Log log;

@@ -35,6 +35,8 @@ std::string EncodeSceneUpdate(const std::vector<const ChangedMesh*>& meshes, Tim
 // world -> camera at the pose's time.
 std::string EncodeFrameTransform(const ReplyPose& pose);
 std::string EncodePosesInFrame(const std::vector<ReplyPose>& poses, TimestampNs time_ns);
+// A JPEG in the camera frame.
+std::string EncodeCompressedImage(TimestampNs time_ns, const std::string& jpeg);
 // level: 1 debug .. 5 fatal (foxglove.Log.Level).
 std::string EncodeLog(TimestampNs time_ns, int level, const std::string& name,
                       const std::string& message);

@@ -87,6 +87,10 @@ function makeViewer() {
     stats: null,
     logs: [],
     advertisedChecked: {},
+    images: 0,
+    imageFormat: null,
+    imageIsJpeg: false,
+    imageFrame: null,
     errors: [],
     closed: false,
   };
@@ -155,6 +159,12 @@ function makeViewer() {
       v.lastTransform = message;
     } else if (channel.schemaName === "foxglove.PosesInFrame") {
       v.poses = (message.poses || []).length;
+    } else if (channel.schemaName === "foxglove.CompressedImage") {
+      const jpeg = Buffer.from(message.data || "", "base64");
+      v.images += 1;
+      v.imageFormat = message.format;
+      v.imageIsJpeg = jpeg.length > 4 && jpeg[0] === 0xff && jpeg[1] === 0xd8 && jpeg[2] === 0xff;
+      v.imageFrame = message.frame_id;
     } else if (channel.schemaName === "foxglove.Log") {
       v.logs.push(message.message);
     }
@@ -179,6 +189,10 @@ function makeViewer() {
     bridge: v.stats !== null ? v.stats.bridge : null,
     stats_frames: v.stats !== null ? v.stats.frames : null,
     logs: v.logs,
+    images: v.images,
+    image_format: v.imageFormat,
+    image_is_jpeg: v.imageIsJpeg,
+    image_frame: v.imageFrame,
     advertised_checked: v.advertisedChecked,
     closed: v.closed,
     errors: v.errors,

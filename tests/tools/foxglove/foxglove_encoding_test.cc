@@ -92,6 +92,11 @@ TEST(FoxgloveEncoding, TransformPosesAndLog) {
   ASSERT_TRUE(poses.ParseFromString(EncodePosesInFrame({pose, pose}, 5)));
   EXPECT_EQ(poses.poses_size(), 2);
   EXPECT_EQ(poses.frame_id(), "world");
+  ::foxglove::CompressedImage image;
+  ASSERT_TRUE(image.ParseFromString(EncodeCompressedImage(11, std::string("\xff\xd8\xff", 3))));
+  EXPECT_EQ(image.format(), "jpeg");
+  EXPECT_EQ(image.frame_id(), "camera");
+  EXPECT_EQ(image.data().size(), 3U);
   ::foxglove::Log log;
   ASSERT_TRUE(log.ParseFromString(EncodeLog(9, 4, "bridge", "daemon lost")));
   EXPECT_EQ(log.level(), ::foxglove::Log::ERROR);
