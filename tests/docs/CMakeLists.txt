@@ -10,6 +10,9 @@ edgecarve_add_test(NAME docs/readme SRCS readme_test.cc TIMEOUT 600)
 target_compile_definitions(test_docs_readme PRIVATE
   EDGECARVE_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}" EDGECARVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_docs_readme edgecarved edgecarvectl edgecarve-sim)
+if(TARGET edgecarve-foxglove)  # README, "Watch a replay in Foxglove"
+  add_dependencies(test_docs_readme edgecarve-foxglove)
+endif()
 # debian/ against the build: changelog version, .install lists (a staged install).
 edgecarve_add_test(NAME docs/packaging SRCS packaging_test.cc)
 target_compile_definitions(test_docs_packaging PRIVATE EDGECARVE_PROJECT_VERSION="${PROJECT_VERSION}"
