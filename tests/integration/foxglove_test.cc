@@ -359,10 +359,12 @@ TEST_F(FoxgloveTest, HostileViewersDoNotHurtTheBridgeOrOthers) {
   RawWsClient sleeper(port, 4096);
   ASSERT_TRUE(sleeper.Connected());
   ASSERT_TRUE(sleeper.Handshake());
-  std::string subscribe = R"({"op":"subscribe","subscriptions":[)";
-  for (int c = 1; c <= 6; ++c) {
-    subscribe += (c > 1 ? "," : "") + std::string("{\"id\":") + std::to_string(c) +
-                 ",\"channelId\":" + std::to_string(c) + "}";
+  // Every channel, and the mesh three times over (three cursors), so that it
+  // is offered more than its socket holds even when the daemon maps slowly.
+  std::string subscribe = R"({"op":"subscribe","subscriptions":[{"id":11,"channelId":1},)"
+                          R"({"id":21,"channelId":1})";
+  for (int c = 1; c <= 7; ++c) {
+    subscribe += ",{\"id\":" + std::to_string(c) + ",\"channelId\":" + std::to_string(c) + "}";
   }
   ASSERT_TRUE(sleeper.SendText(subscribe + "]}"));
 
@@ -402,7 +404,7 @@ TEST_F(FoxgloveTest, HostileViewersDoNotHurtTheBridgeOrOthers) {
   // The viewer that never reads is disconnected once its queue has not
   // drained for 8 s (the bridge keeps offering it its missing parts).
   bool stalled = false;
-  for (int i = 0; i < 400 && !stalled; ++i) {
+  for (int i = 0; i < 600 && !stalled; ++i) {
     stalled = bridge->Log().find("disconnecting a viewer that does not read") != std::string::npos;
     if (!stalled) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }

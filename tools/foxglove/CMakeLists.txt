@@ -32,6 +32,13 @@ target_include_directories(edgecarve_foxglove SYSTEM PUBLIC "${WEBSOCKETPP_INCLU
 # websocketpp 0.8.2 (Debian 12) declares constructors as template-ids, which
 # C++20 rejects; the one file that includes its server is compiled as C++17
 # (its interface, bridge.h, uses nothing newer).
-set_source_files_properties(bridge.cc PROPERTIES COMPILE_OPTIONS "-std=c++17")
+# Under ThreadSanitizer GCC warns that Boost.Asio's atomic_thread_fence is
+# not modelled (-Wtsan); the bridge's own synchronisation is mutexes and
+# atomics, which it models.
+if(EDGECARVE_TSAN_ENABLED)
+  set_source_files_properties(bridge.cc PROPERTIES COMPILE_OPTIONS "-std=c++17;-Wno-tsan")
+else()
+  set_source_files_properties(bridge.cc PROPERTIES COMPILE_OPTIONS "-std=c++17")
+endif()
 
 edgecarve_add_executable(NAME edgecarve-foxglove SRCS main.cc LINK edgecarve_foxglove)

@@ -229,6 +229,7 @@ class Bridge::Impl {
         if (channel == kMesh) {
           std::lock_guard<std::mutex> lock(mutex_);
           cursors_[{serial, id}] = MeshCursor{};  // a new subscriber gets the whole map once
+          poll_now_ = true;                        // without waiting for the next poll
         }
       }
       wake_.notify_all();
@@ -356,7 +357,8 @@ class Bridge::Impl {
     std::unique_lock<std::mutex> lock(mutex_);
     wake_.wait_for(lock,
                    std::chrono::nanoseconds(std::max<DurationNs>(deadline - MonotonicNowNs(), 0)),
-                   [this] { return stopping_; });
+                   [this] { return stopping_ || poll_now_; });
+    poll_now_ = false;
     return !stopping_;
   }
 
@@ -586,6 +588,7 @@ class Bridge::Impl {
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stopping_ = false;
+  bool poll_now_ = false;  // a new mesh subscriber: poll before the period ends
   std::map<SubKey, MeshCursor> cursors_;
   std::atomic<int> image_subscribers_{0};  // written by the WebSocket thread
 
