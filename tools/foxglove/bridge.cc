@@ -229,7 +229,7 @@ class Bridge::Impl {
         if (channel == kMesh) {
           std::lock_guard<std::mutex> lock(mutex_);
           cursors_[{serial, id}] = MeshCursor{};  // a new subscriber gets the whole map once
-          poll_now_ = true;                        // without waiting for the next poll
+          poll_now_ = true;                       // without waiting for the next poll
         }
       }
       wake_.notify_all();
