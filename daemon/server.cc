@@ -15,7 +15,9 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "daemon/changes.h"
 #include "daemon/map_ply.h"
+#include "daemon/picture_jpeg.h"
 #include "daemon/protocol.h"
 
 namespace edgecarve {
@@ -337,9 +339,10 @@ void Server::Handle(Client& client, const std::string& line) {
   counters_.requests.fetch_add(1);
   try {
     const Request request = ParseRequest(line);
-    // Only MESH and WATCH take parameters; silently ignoring them elsewhere
+    // Only MESH, CHANGES and WATCH take parameters; silently ignoring them elsewhere
     // would let a client believe, e.g., that ?SNAPSHOT={"path":...} wrote there.
-    if (!request.params.empty() && request.name != "MESH" && request.name != "WATCH") {
+    if (!request.params.empty() && request.name != "MESH" && request.name != "WATCH" &&
+        request.name != "CHANGES") {
       throw InputError("", request.name + " takes no parameters");
     }
     if (request.name == "VERSION") {
@@ -354,6 +357,9 @@ void Server::Handle(Client& client, const std::string& line) {
                          {"requests", counters_.requests.load()},
                          {"errors", counters_.errors.load()},
                          {"slow_disconnects", counters_.slow_disconnects.load()},
+                         {"changes_replies", counters_.changes_replies.load()},
+                         {"image_replies", counters_.image_replies.load()},
+                         {"images_encoded", counters_.images_encoded.load()},
                          {"bytes_out", counters_.bytes_out.load()}};
       Queue(client, JsonLine(stats));
     } else if (request.name == "SNAPSHOT") {
@@ -372,6 +378,31 @@ void Server::Handle(Client& client, const std::string& line) {
         client.watch = true;
       }
       Queue(client, JsonLine({{"class", "WATCH"}, {"enable", client.watch}}));
+    } else if (request.name == "CHANGES") {
+      // Bounded by max_mesh_bytes like a cropped MESH reply, and built at once.
+      const ChangesRequest changes = ParseChangesRequest(request.params, options_.max_mesh_bytes);
+      std::string reply = EncodeChanges(*query_->View(), changes);
+      counters_.changes_replies.fetch_add(1);
+      Queue(client, std::move(reply));
+    } else if (request.name == "IMAGE") {
+      const std::shared_ptr<const MapView> view = query_->View();
+      if (!view->picture) throw InputError("", "IMAGE: no frame processed yet");
+      if (view->picture != jpeg_picture_) {
+        jpeg_ = EncodePictureJpeg(*view->picture);
+        jpeg_picture_ = view->picture;
+        counters_.images_encoded.fetch_add(1);
+      }
+      const CameraPicture& picture = *view->picture;
+      nlohmann::json header = {{"class", "IMAGE"},
+                               {"bytes", jpeg_.size()},
+                               {"format", "jpeg"},
+                               {"time_ns", picture.time_ns},
+                               {"sequence", picture.sequence},
+                               {"width", picture.image.width},
+                               {"height", picture.image.height},
+                               {"edge_points", picture.edge_points.size()}};
+      counters_.image_replies.fetch_add(1);
+      Queue(client, JsonLine(header) + jpeg_);
     } else if (request.name == "MESH") {
       const std::optional<MapCrop> crop = CropOf(request.params);
       const std::shared_ptr<const MapView> view = query_->View();
