@@ -81,8 +81,10 @@ const std::vector<ConfigKeyText>& ConfigKeyTexts() {
        "this build (edgecarved --version)."},
       {"sources.gnss.origin", "",
        "World anchor [latitude in degrees, longitude in degrees, ellipsoidal altitude in metres] "
-       "of the local east-north-up frame. Required with a GNSS or CAN input, so that the maps of "
-       "every run share one frame; every snapshot carries it."},
+       "of the local east-north-up frame of a new map. Empty: the first GNSS fix, persisted in "
+       "the state directory's journal. A resumed map keeps its persisted origin, so that the maps "
+       "of every run share one frame; every snapshot carries it. Required for CAN odometry "
+       "without GNSS."},
       {"sources.gnss.min_speed_for_course_mps", "",
        "Below this speed the course over ground is noise and is not used for the heading."},
 

@@ -7,6 +7,7 @@
 
 #include "core/common/error.h"
 #include "core/common/log.h"
+#include "daemon/map_storage.h"
 
 namespace edgecarve {
 namespace {
@@ -133,6 +134,7 @@ void CoreLoop::ProcessOne(const Frame& frame) {
     EC_LOG(kDebug, "core") << "frame " << frame.sequence << " dropped: no pose at its time";
     return;
   }
+  if (!inputs_.origin.valid) AdoptOrigin();
 
   const Rigid3d world_from_camera = world_from_vehicle * inputs_.vehicle_from_camera;
   const DurationNs budget_ns = budget_.BeginFrame(frame.time_ns, inputs_.lossless);
@@ -190,6 +192,22 @@ void CoreLoop::ProcessOne(const Frame& frame) {
       EC_LOG(kInfo, "core") << "within budget: degradation level " << budget_.level();
     }
     counters_.degrade_level.store(budget_.level(), std::memory_order_relaxed);
+  }
+}
+
+void CoreLoop::AdoptOrigin() {
+  if (inputs_.origin_source == nullptr) return;
+  const std::optional<GeoOrigin> origin = inputs_.origin_source->Origin();
+  if (!origin || !origin->valid) return;
+  inputs_.origin = *origin;
+  MapStorage* storage = chunks_ != nullptr ? chunks_->Storage() : nullptr;
+  if (storage == nullptr) return;
+  try {
+    storage->SetOrigin(*origin);
+  } catch (const InputError& e) {
+    // The map goes on in this frame; a restart without the record would
+    // anchor elsewhere, so say so loudly.
+    EC_LOG(kError, "core") << "the map's origin could not be persisted: " << e.what();
   }
 }
 

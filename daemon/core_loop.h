@@ -32,6 +32,7 @@
 #include "daemon/pose_queue.h"
 #include "daemon/pose_track.h"
 #include "daemon/recorder.h"
+#include "drivers/interface/pose_source.h"
 
 namespace edgecarve {
 
@@ -40,6 +41,10 @@ struct CoreInputs {
   std::vector<PoseQueue*> poses;  // priority order
   Rigid3d vehicle_from_camera = Rigid3d::Identity();
   GeoOrigin origin;  // stamped on every view
+  // Live sources without a configured origin: `origin` is invalid until the
+  // first pose, then taken from this source (its first fix) and persisted
+  // in the map's journal (through the chunk store's MapStorage).
+  const PoseSource* origin_source = nullptr;
   std::string frame_convention = "enu";
   bool lossless = false;
   BudgetPolicyOptions budget_policy;  // the map builder must be given the same
@@ -71,6 +76,7 @@ class CoreLoop {
  private:
   bool LookupPose(TimestampNs t, Rigid3d* world_from_vehicle);
   void ProcessOne(const Frame& frame);
+  void AdoptOrigin();
   void MaybePublish();
   void Publish();
   void UpdateCounts();

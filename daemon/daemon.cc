@@ -100,7 +100,7 @@ void DaemonImpl::Setup() {
     }
     storage_ =
         MapStorage::Open(state_dir, options_.map, wanted, resume, /*adopt_origin=*/true, "live");
-    const GeoOrigin& kept = storage_->Map().origin;
+    const GeoOrigin kept = storage_->Map().origin;
     if (kept.valid) {
       options_.sources.gnss.origin = {kept.latitude_deg, kept.longitude_deg, kept.altitude_m};
     }
@@ -109,8 +109,10 @@ void DaemonImpl::Setup() {
       throw InputError("sources.vehicle_from_camera",
                        "live sources need from_source: false with translation_m and rpy_deg");
     }
+    // Without a configured or persisted origin the world is anchored at the
+    // first fix; the core takes it from the pose source and persists it.
     const auto& o = options_.sources.gnss.origin;
-    origin = GeoOrigin{o[0], o[1], o[2], true};
+    if (o.size() == 3) origin = GeoOrigin{o[0], o[1], o[2], true};
     intrinsics = options_.sources.camera.Intrinsics();
     source_label_ = camera_->Name();
   } else {
@@ -160,6 +162,7 @@ void DaemonImpl::Setup() {
   }
   inputs.vehicle_from_camera = vehicle_from_camera;
   inputs.origin = origin;
+  if (live && !origin.valid) inputs.origin_source = pose_sources_.front().get();
   inputs.frame_convention = frame_convention;
   inputs.lossless = lossless;
   if (!options_.record.dir.empty()) {

@@ -53,6 +53,22 @@ void RemoveAbandonedPieceWrites(const fs::path& tiles) {
 
 }  // namespace
 
+MapInfo MapStorage::Map() const {
+  std::lock_guard<std::mutex> lock(map_mutex_);
+  return map_;
+}
+
+bool MapStorage::SetOrigin(const GeoOrigin& origin) {
+  std::lock_guard<std::mutex> lock(map_mutex_);
+  if (map_.origin.valid || !origin.valid) return false;
+  journal_->Append({OriginRecord(map_.map, origin)});
+  map_.origin = origin;
+  EC_LOG(kInfo, "state") << "map " << map_.map << " anchored at " << origin.latitude_deg << ", "
+                         << origin.longitude_deg << ", " << origin.altitude_m
+                         << " (the first fix), persisted";
+  return true;
+}
+
 MapStorage::MapStorage(fs::path dir, const MapOptions& options)
     : dir_(std::move(dir)), options_(options) {}
 

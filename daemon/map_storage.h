@@ -43,7 +43,14 @@ class MapStorage {
                                           const std::string& source);
 
   const std::filesystem::path& Directory() const { return dir_; }
-  const MapInfo& Map() const { return map_; }
+  // A copy: the origin may be set later (SetOrigin) from the core thread.
+  MapInfo Map() const;
+  // Persists the world anchor of a map created without one (live sources
+  // without a configured origin learn it at the first fix): an `origin`
+  // journal record, then Map() carries it. False, and nothing written, when
+  // the map has an origin already. Throws InputError when the journal
+  // cannot be written.
+  bool SetOrigin(const GeoOrigin& origin);
   std::uint64_t Run() const { return run_; }
   bool Resumed() const { return resumed_; }
   // Pieces of the map on disk when the run started (with this run's
@@ -68,6 +75,7 @@ class MapStorage {
   std::filesystem::path dir_;
   MapOptions options_;
   std::unique_ptr<StateJournal> journal_;
+  mutable std::mutex map_mutex_;  // guards map_.origin after Open()
   MapInfo map_;
   std::uint64_t run_ = 0;
   bool resumed_ = false;

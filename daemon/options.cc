@@ -123,7 +123,6 @@ void LiveGnssOptions::Check() const {
     CheckSection("origin", geo);
   }
   if (driver == kNoDriver) return;
-  if (origin.size() != 3) throw BadOption("origin", origin, "must be [lat_deg, lon_deg, alt_m]");
   CheckSelected(driver, BuiltInBackends().Gnss(), backends);
 }
 
@@ -153,9 +152,10 @@ void SourceOptions::Check() const {
   CheckSection("camera", camera);
   CheckSection("gnss", gnss);
   CheckSection("can", can);
-  if (can.driver != kNoDriver && gnss.origin.size() != 3) {
+  // With GNSS the first fix can anchor the world; CAN odometry alone cannot.
+  if (can.driver != kNoDriver && gnss.driver == kNoDriver && gnss.origin.size() != 3) {
     throw BadOption("gnss.origin", gnss.origin,
-                    "must be [lat_deg, lon_deg, alt_m] for CAN poses too");
+                    "must be [lat_deg, lon_deg, alt_m] for CAN poses without GNSS");
   }
   CheckSection("fusion", fusion);
   CheckSection("log_replay", log_replay);

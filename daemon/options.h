@@ -78,9 +78,10 @@ struct LiveCameraOptions {
 // replayed on the daemon clock, see LogReplayOptions).
 struct LiveGnssOptions {
   std::string driver = kNoDriver;
-  // World anchor [lat_deg, lon_deg, alt_m]; required so that maps of every
-  // run share one frame and every snapshot carries its origin. Also the
-  // anchor of the fused GNSS + CAN poses.
+  // World anchor [lat_deg, lon_deg, alt_m] of a new map; empty = the first
+  // GNSS fix, persisted in the map's journal. A resumed map keeps its own,
+  // so that the maps of every run share one frame. Also the anchor of the
+  // fused GNSS + CAN poses; CAN odometry without GNSS needs it.
   std::vector<double> origin;
   double min_speed_for_course_mps = 1.0;  // course over ground is noise when slower, m/s
   BackendOptionSet backends{BuiltInBackends().Gnss()};

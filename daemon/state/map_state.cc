@@ -165,7 +165,14 @@ StateDirectory LoadStateDirectory(const fs::path& dir) {
     if (state.maps.empty() || state.maps.back().info.map != map_id) continue;  // not ours
     MapState& map = state.maps.back();
     const std::uint64_t run = U64(r, "run");
-    if (type == "run") {
+    if (type == "origin") {
+      const auto origin = r.find("origin");
+      if (!map.info.origin.valid && origin != r.end() && origin->is_array() &&
+          origin->size() == 3) {
+        map.info.origin = GeoOrigin{(*origin)[0].get<double>(), (*origin)[1].get<double>(),
+                                    (*origin)[2].get<double>(), true};
+      }
+    } else if (type == "run") {
       map.runs.push_back(run);
       state.next_run = std::max(state.next_run, run + 1);
     } else if (type == "piece") {
@@ -236,6 +243,12 @@ nlohmann::json RunRecord(std::uint64_t map, std::uint64_t run, const std::string
                          bool resumed) {
   return {{"type", "run"},    {"map", map},         {"run", run},
           {"source", source}, {"resumed", resumed}, {"realtime_ns", RealtimeNowNs()}};
+}
+
+nlohmann::json OriginRecord(std::uint64_t map, const GeoOrigin& origin) {
+  return {{"type", "origin"},
+          {"map", map},
+          {"origin", {origin.latitude_deg, origin.longitude_deg, origin.altitude_m}}};
 }
 
 nlohmann::json LiveSnapshotRecord(std::uint64_t map, const LiveRecord& live) {

@@ -98,6 +98,8 @@ nlohmann::json MapRecord(const MapInfo& map);
 nlohmann::json RunRecord(std::uint64_t map, std::uint64_t run, const std::string& source,
                          bool resumed);
 nlohmann::json LiveSnapshotRecord(std::uint64_t map, const LiveRecord& live);
+// The anchor of a map created without one, once known (the first fix).
+nlohmann::json OriginRecord(std::uint64_t map, const GeoOrigin& origin);
 
 // Writes the pieces of one chunk durably (each file fsync'ed, renamed, its
 // directory fsync'ed; a new tile directory is fsync'ed into its parent) and

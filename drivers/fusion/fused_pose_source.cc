@@ -33,6 +33,10 @@ FusedPoseSource::FusedPoseSource(std::unique_ptr<GnssFixStream> gnss,
   gnss_in_.present = gnss_ != nullptr;
   can_in_.present = can_ != nullptr;
   gnss_in_.backoff = can_in_.backoff = Backoff(options.backoff);
+  if (const auto origin = filter_.Origin()) {
+    origin_.Set(*origin);
+    origin_published_ = true;
+  }
 }
 
 std::string FusedPoseSource::Name() const {
@@ -176,6 +180,14 @@ void FusedPoseSource::PublishStats() {
 
 ReadStatus FusedPoseSource::Read(PoseSample* sample, DurationNs timeout_ns) {
   const ReadStatus st = ReadInputs(sample, timeout_ns);
+  // Published before the first pose leaves this thread, so whoever gets a
+  // pose can get its anchor.
+  if (!origin_published_) {
+    if (const auto origin = filter_.Origin()) {
+      origin_.Set(*origin);
+      origin_published_ = true;
+    }
+  }
   PublishStats();
   return st;
 }

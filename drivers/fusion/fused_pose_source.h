@@ -86,7 +86,7 @@ class FusedPoseSource final : public PoseSource {
   std::string Start() override;
   void Stop() override;
   ReadStatus Read(PoseSample* sample, DurationNs timeout_ns) override;
-  std::optional<GeoOrigin> Origin() const override { return filter_.Origin(); }
+  std::optional<GeoOrigin> Origin() const override { return origin_.Get(); }  // any thread
 
   const FusionCounters& FusionStats() const { return filter_.Counters(); }
   const FusionFilter& Filter() const { return filter_; }
@@ -122,6 +122,8 @@ class FusedPoseSource final : public PoseSource {
   FusedPoseOptions options_;
   std::optional<CanOdometryDecoder> decoder_;
   FusionFilter filter_;
+  PublishedOrigin origin_;  // filter_'s anchor, for other threads
+  bool origin_published_ = false;
   Input gnss_in_, can_in_;
   bool started_ = false;
   std::vector<std::string> dbc_errors_;

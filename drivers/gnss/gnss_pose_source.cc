@@ -22,7 +22,9 @@ GnssPoseSource::GnssPoseSource(std::unique_ptr<GnssFixStream> stream,
     : stream_(std::move(stream)),
       options_(options),
       enu_(options.origin),
-      backoff_(options.backoff) {}
+      backoff_(options.backoff) {
+  if (enu_.Anchored()) origin_.Set(enu_.Origin());
+}
 
 std::string GnssPoseSource::Start() {
   if (const std::string e = CheckMessage(options_); !e.empty()) return e;
@@ -40,10 +42,7 @@ void GnssPoseSource::Stop() {
   started_ = connected_ = false;
 }
 
-std::optional<GeoOrigin> GnssPoseSource::Origin() const {
-  if (!enu_.Anchored()) return std::nullopt;
-  return enu_.Origin();
-}
+std::optional<GeoOrigin> GnssPoseSource::Origin() const { return origin_.Get(); }
 
 bool GnssPoseSource::Acceptable(const GnssFix& f) const {
   if (f.quality == FixQuality::kNone || f.quality == FixQuality::kManual ||
@@ -105,6 +104,7 @@ ReadStatus GnssPoseSource::Read(PoseSample* sample, DurationNs timeout_ns) {
     }
     if (!enu_.Anchored()) {
       enu_.Anchor(fix.latitude_deg, fix.longitude_deg, fix.EllipsoidalHeight());
+      origin_.Set(enu_.Origin());
       EC_LOG(kInfo, "gnss") << "world origin at " << fix.latitude_deg << ", " << fix.longitude_deg
                             << ", h " << fix.EllipsoidalHeight() << " m";
     }

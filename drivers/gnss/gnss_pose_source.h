@@ -2,7 +2,8 @@
 // yaw from the true heading (HDT) or, when moving, the course over ground.
 // Roll and pitch are zero. Use drivers/fusion for CAN odometry on top.
 //
-// Threading: one owning thread calls Start/Read/Stop; Counters() from any.
+// Threading: one owning thread calls Start/Read/Stop; Counters() and
+// Origin() from any.
 // Loss: Read() returns kLost once when the stream fails, then keeps
 // retrying Open() with back-off inside later Read() calls (kTimeout while
 // down); each recovery counts in Counters().reconnects.
@@ -43,6 +44,7 @@ class GnssPoseSource final : public PoseSource {
   std::unique_ptr<GnssFixStream> stream_;
   GnssPoseOptions options_;
   EnuFrame enu_;
+  PublishedOrigin origin_;  // enu_'s anchor, for other threads
   Backoff backoff_;
   bool started_ = false, connected_ = false;
   double yaw_ = 0.0;

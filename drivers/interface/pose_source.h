@@ -6,9 +6,11 @@
 // world_from_vehicle(t) * vehicle_from_camera, the extrinsic coming from the
 // rig calibration. Samples arrive in non-decreasing time order; a source
 // rejects (and counts) samples that would break it.
-// Threading: as CameraSource, one owning thread; Counters() from any thread.
+// Threading: as CameraSource, one owning thread; Counters() and Origin()
+// from any thread.
 #pragma once
 
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -24,6 +26,24 @@ struct PoseSample {
   double position_sigma_m = -1.0;  // 1-sigma horizontal accuracy, < 0 when unknown
 };
 
+// The world anchor as a source publishes it to other threads: set by the
+// source's own thread once known, read from any.
+class PublishedOrigin {
+ public:
+  void Set(const GeoOrigin& origin) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    origin_ = origin;
+  }
+  std::optional<GeoOrigin> Get() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return origin_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::optional<GeoOrigin> origin_;
+};
+
 class PoseSource {
  public:
   virtual ~PoseSource() = default;
@@ -37,7 +57,7 @@ class PoseSource {
   virtual ReadStatus Read(PoseSample* sample, DurationNs timeout_ns) = 0;
 
   // Geodetic anchor of the world frame, once known (after the first fix for
-  // live GNSS; at Start() for replay).
+  // live GNSS without a configured origin; at Start() for replay). Any thread.
   virtual std::optional<GeoOrigin> Origin() const = 0;
 
   const SourceCounters& Counters() const { return counters_; }

@@ -519,13 +519,17 @@ TEST(ConfigTest, LiveSourcesParseAndValidate) {
   EXPECT_EQ(o.sources.camera.Intrinsics().width, 640);
   EXPECT_EQ(o.sources.gnss.driver, "nmea");
   EXPECT_EQ(o.sources.gnss.backends.Get<NmeaSerialOptions>("nmea").baud, 9600);
-  // A live camera without intrinsics, and GNSS without an origin, are rejected.
+  // A live camera without intrinsics is rejected; GNSS without an origin is
+  // anchored at its first fix, CAN odometry alone needs the origin.
   const std::string no_k = ErrorOf("sources:\n  camera:\n    driver: v4l2\n");
   EXPECT_NE(no_k.find("sources.camera"), std::string::npos) << no_k;
-  const std::string no_origin = ErrorOf("sources:\n  gnss:\n    driver: gpsd\n");
-  EXPECT_NE(no_origin.find("test.yaml:2:3: sources.gnss.origin: must be [lat_deg, lon_deg, alt_m]"),
+  EXPECT_TRUE(ParseConfig("sources:\n  gnss:\n    driver: gpsd\n", "gnss.yaml")
+                  .sources.gnss.origin.empty());
+  const std::string bad_origin =
+      ErrorOf("sources:\n  gnss:\n    driver: gpsd\n    origin: [45, 9]\n");
+  EXPECT_NE(bad_origin.find("sources.gnss.origin: must be [lat_deg, lon_deg, alt_m]"),
             std::string::npos)
-      << no_origin;
+      << bad_origin;
 }
 
 }  // namespace
@@ -594,7 +598,7 @@ TEST(ConfigTest, CanOdometryFusionAndLogReplayParse) {
             std::string::npos);
   EXPECT_NE(ErrorOf("sources:\n  can:\n    driver: candump_log\n    candump_log: {path: x}\n"
                     "    odometry: {dbc_path: x.dbc, vehicle_speed: {message: A, signal: B}}\n")
-                .find("for CAN poses too"),
+                .find("for CAN poses without GNSS"),
             std::string::npos);
 }
 

@@ -257,6 +257,30 @@ TEST(ResumeTest, ANewMapLeavesTheOldOneOnDiskAndRotationSparesEarlierRuns) {
 // Live sources (adopt_origin): a resumed map keeps its persisted origin even
 // when the configuration names another; a replay (no adoption) with another
 // origin or frame starts a new map instead.
+// Live sources without a configured origin: the map is created without
+// one, the first fix sets it once (an `origin` record), and a resume keeps it.
+TEST(ResumeTest, AMapCreatedWithoutOriginIsAnchoredOnceAndResumedThere) {
+  testing::TempDir dir;
+  const GeoOrigin first_fix{48.2, 11.6, 520.0, true};
+  {
+    auto storage = MapStorage::Open(dir.path(), MapOptions{}, MapInfo{}, true,
+                                    /*adopt_origin=*/true, "live");
+    EXPECT_FALSE(storage->Map().origin.valid);
+    EXPECT_TRUE(storage->SetOrigin(first_fix));
+    EXPECT_FALSE(storage->SetOrigin(GeoOrigin{1.0, 2.0, 3.0, true})) << "set once";
+    EXPECT_DOUBLE_EQ(storage->Map().origin.latitude_deg, 48.2);
+  }
+  const StateDirectory state = LoadStateDirectory(dir.path());
+  ASSERT_EQ(state.maps.size(), 1U);
+  EXPECT_TRUE(state.maps[0].info.origin.valid);
+  EXPECT_DOUBLE_EQ(state.maps[0].info.origin.longitude_deg, 11.6);
+  auto resumed = MapStorage::Open(dir.path(), MapOptions{}, MapInfo{}, true,
+                                  /*adopt_origin=*/true, "live");
+  EXPECT_TRUE(resumed->Resumed());
+  EXPECT_DOUBLE_EQ(resumed->Map().origin.altitude_m, 520.0);
+  EXPECT_FALSE(resumed->SetOrigin(GeoOrigin{1.0, 2.0, 3.0, true}));
+}
+
 TEST(ResumeTest, LiveSourcesKeepThePersistedOriginAReplayElsewhereStartsANewMap) {
   testing::TempDir dir;
   MapOptions options;

@@ -21,6 +21,7 @@ if(EDGECARVE_WITH_ARAVIS AND EDGECARVE_WITH_V4L2 AND EDGECARVE_WITH_NMEA_LOG AND
   # namespace) and V4L2 (LD_PRELOAD shim) with CAN + NMEA logs of the same drive.
   edgecarve_add_test(NAME integration/live_sources SRCS live_sources_test.cc live_drive_fixture.cc
     LINK edgecarve_integration_support edgecarve_mesh edgecarve_replay edgecarve_can edgecarve_gnss
+         edgecarve_state
          PkgConfig::ARAVIS opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json
     LABELS integration gige TIMEOUT 600)
   target_compile_definitions(test_integration_live_sources PRIVATE

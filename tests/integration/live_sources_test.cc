@@ -30,6 +30,7 @@
 #include <fstream>
 #include <thread>
 
+#include "daemon/state/journal.h"
 #include "drivers/can/candump_log.h"
 #include "tests/common/private_network.h"
 #include "tests/common/test_support.h"
@@ -506,6 +507,72 @@ TEST_F(LiveSourcesTest, UnusableDbcMappingFallsBackToGnssAndKeepsRunning) {
   const std::optional<int> code2 = again.Wait(30 * kSecond);
   ASSERT_TRUE(code2.has_value());
   EXPECT_EQ(*code2, 0) << again.Log();
+}
+
+}  // namespace
+}  // namespace edgecarve
+
+namespace edgecarve {
+namespace {
+
+// The `origin` records of a state directory's journal.
+std::vector<nlohmann::json> OriginRecords(const fs::path& state) {
+  std::vector<nlohmann::json> origins;
+  for (const nlohmann::json& r : ReadJournal(state).records) {
+    if (r.value("type", "") == "origin") origins.push_back(r);
+  }
+  return origins;
+}
+
+// Live sources without a configured origin on a fresh state directory: the
+// first fix anchors the map, the journal persists it, and a restart (still
+// without an origin in its configuration) continues in that frame.
+TEST_F(LiveSourcesTest, TheFirstFixAnchorsANewMapAndARestartKeepsIt) {
+  testing::LogFiles logs = testing::WriteLogs(*drive_, dir_.path(), /*bad_input=*/false);
+  const std::string raw = testing::WriteRawFrames(*drive_, dir_.path());
+  const TimestampNs epoch = RealtimeNowNs() + 3 * kSecond;
+  std::string config = testing::LiveConfig(*drive_, logs, V4l2CameraYaml(*drive_), epoch);
+  const std::size_t at = config.find("    origin: [");
+  ASSERT_NE(at, std::string::npos);
+  config.erase(at, config.find('\n', at) + 1 - at);
+  std::ofstream(dir_ / "live.yaml") << config;
+
+  nlohmann::json first_origin;
+  {
+    ChildProcess daemon(Args(), ShimEnv(*drive_, raw, epoch), dir_ / "daemon.log");
+    ASSERT_TRUE(testing::WaitForSocket(Socket(), 30 * kSecond)) << daemon.Log();
+    const nlohmann::json status = WaitStatus(
+        [](const nlohmann::json& s) {
+          return s.contains("origin") && s["frames_processed"].get<int>() > 0;
+        },
+        60 * kSecond, daemon);
+    ASSERT_TRUE(status.is_object()) << daemon.Log();
+    first_origin = status["origin"];
+    daemon.Signal(SIGTERM);
+    const std::optional<int> code = daemon.Wait(30 * kSecond);
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 0) << daemon.Log();
+    EXPECT_NE(daemon.Log().find("(the first fix), persisted"), std::string::npos) << daemon.Log();
+  }
+  // The anchor is the drive's first fix (the logs start at the drive's first pose).
+  ASSERT_TRUE(first_origin.is_array() && first_origin.size() == 3) << first_origin.dump();
+  EXPECT_NEAR(first_origin[0].get<double>(), drive_->origin.latitude_deg, 1e-6);
+  EXPECT_NEAR(first_origin[1].get<double>(), drive_->origin.longitude_deg, 1e-6);
+  std::vector<nlohmann::json> origins = OriginRecords(dir_ / "state");
+  ASSERT_EQ(origins.size(), 1U);
+  EXPECT_EQ(origins[0]["origin"], first_origin);
+
+  ChildProcess again(Args(), ShimEnv(*drive_, raw, epoch), dir_ / "daemon2.log");
+  ASSERT_TRUE(testing::WaitForSocket(Socket(), 30 * kSecond)) << again.Log();
+  const nlohmann::json resumed = Query("status");
+  ASSERT_TRUE(resumed.is_object()) << again.Log();
+  EXPECT_TRUE(resumed["disk"]["resumed"].get<bool>()) << resumed.dump();
+  EXPECT_EQ(resumed["origin"], first_origin) << "the persisted origin anchors the restart";
+  again.Signal(SIGTERM);
+  const std::optional<int> code = again.Wait(30 * kSecond);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0) << again.Log();
+  EXPECT_EQ(OriginRecords(dir_ / "state").size(), 1U) << "a known origin is not written again";
 }
 
 }  // namespace
