@@ -103,6 +103,8 @@ void DaemonImpl::Setup() {
     const GeoOrigin kept = storage_->Map().origin;
     if (kept.valid) {
       options_.sources.gnss.origin = {kept.latitude_deg, kept.longitude_deg, kept.altitude_m};
+    } else if (wanted.origin.valid) {
+      storage_->SetOrigin(wanted.origin);  // a resumed map created without one takes it
     }
     OpenLiveSources();
     if (options_.sources.vehicle_from_camera.from_source) {

@@ -65,7 +65,7 @@ bool MapStorage::SetOrigin(const GeoOrigin& origin) {
   map_.origin = origin;
   EC_LOG(kInfo, "state") << "map " << map_.map << " anchored at " << origin.latitude_deg << ", "
                          << origin.longitude_deg << ", " << origin.altitude_m
-                         << " (the first fix), persisted";
+                         << " (persisted in the journal)";
   return true;
 }
 
@@ -87,7 +87,7 @@ std::unique_ptr<MapStorage> MapStorage::Open(const fs::path& dir, const MapOptio
     const bool same_origin = SameOrigin(newest->info.origin, wanted.origin);
     if (same_frame && (same_origin || adopt_origin)) {
       storage->resumed_ = true;
-      if (!same_origin) {
+      if (!same_origin && newest->info.origin.valid) {
         EC_LOG(kWarning, "state") << "the map's origin " << newest->info.origin.latitude_deg << ", "
                                   << newest->info.origin.longitude_deg << ", "
                                   << newest->info.origin.altitude_m

@@ -279,6 +279,9 @@ TEST(ResumeTest, AMapCreatedWithoutOriginIsAnchoredOnceAndResumedThere) {
   EXPECT_TRUE(resumed->Resumed());
   EXPECT_DOUBLE_EQ(resumed->Map().origin.altitude_m, 520.0);
   EXPECT_FALSE(resumed->SetOrigin(GeoOrigin{1.0, 2.0, 3.0, true}));
+  std::size_t records = 0;
+  for (const auto& r : ReadJournal(dir.path()).records) records += r["type"] == "origin" ? 1 : 0;
+  EXPECT_EQ(records, 1U);
 }
 
 TEST(ResumeTest, LiveSourcesKeepThePersistedOriginAReplayElsewhereStartsANewMap) {

@@ -552,7 +552,7 @@ TEST_F(LiveSourcesTest, TheFirstFixAnchorsANewMapAndARestartKeepsIt) {
     const std::optional<int> code = daemon.Wait(30 * kSecond);
     ASSERT_TRUE(code.has_value());
     EXPECT_EQ(*code, 0) << daemon.Log();
-    EXPECT_NE(daemon.Log().find("(the first fix), persisted"), std::string::npos) << daemon.Log();
+    EXPECT_NE(daemon.Log().find("(persisted in the journal)"), std::string::npos) << daemon.Log();
   }
   // The anchor is the drive's first fix (the logs start at the drive's first pose).
   ASSERT_TRUE(first_origin.is_array() && first_origin.size() == 3) << first_origin.dump();
