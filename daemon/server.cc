@@ -351,16 +351,9 @@ void Server::Handle(Client& client, const std::string& line) {
       Queue(client, JsonLine(query_->Status()));
     } else if (request.name == "STATS") {
       nlohmann::json stats = query_->Stats();
-      stats["server"] = {{"clients", counters_.clients.load()},
-                         {"accepted", counters_.accepted.load()},
-                         {"refused_full", counters_.refused_full.load()},
-                         {"requests", counters_.requests.load()},
-                         {"errors", counters_.errors.load()},
-                         {"slow_disconnects", counters_.slow_disconnects.load()},
-                         {"changes_replies", counters_.changes_replies.load()},
-                         {"image_replies", counters_.image_replies.load()},
-                         {"images_encoded", counters_.images_encoded.load()},
-                         {"bytes_out", counters_.bytes_out.load()}};
+      nlohmann::json& json = stats["server"];
+      const ServerCounters& from = counters_;
+      EDGECARVE_SERVER_FIELDS(EDGECARVE_STATS_JSON_ATOMIC)
       Queue(client, JsonLine(stats));
     } else if (request.name == "SNAPSHOT") {
       query_->RequestSnapshot();

@@ -35,6 +35,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/common/stats_fields.h"
 #include "daemon/map_ply.h"
 #include "daemon/map_view.h"
 #include "daemon/options.h"
@@ -52,18 +53,21 @@ class MapQuery {
   virtual void RequestSnapshot() = 0;
 };
 
+#define EDGECARVE_SERVER_FIELDS(X)                                                  \
+  X(int, clients, kState, "connected clients")                                      \
+  X(std::uint64_t, accepted, kSum, "clients accepted")                              \
+  X(std::uint64_t, refused_full, kSum, "clients refused over max_clients")          \
+  X(std::uint64_t, requests, kSum, "requests read")                                 \
+  X(std::uint64_t, errors, kSum, "ERROR replies")                                   \
+  X(std::uint64_t, mesh_replies, kSum, "MESH replies")                              \
+  X(std::uint64_t, changes_replies, kSum, "CHANGES replies")                        \
+  X(std::uint64_t, image_replies, kSum, "IMAGE replies")                            \
+  X(std::uint64_t, images_encoded, kSum, "JPEGs encoded (one per picture at most)") \
+  X(std::uint64_t, slow_disconnects, kSum, "clients dropped for not reading")       \
+  X(std::uint64_t, bytes_out, kSum, "bytes written to clients")
+
 struct ServerCounters {
-  std::atomic<std::uint64_t> accepted{0};
-  std::atomic<std::uint64_t> refused_full{0};  // over max_clients
-  std::atomic<std::uint64_t> requests{0};
-  std::atomic<std::uint64_t> errors{0};  // ERROR replies
-  std::atomic<std::uint64_t> mesh_replies{0};
-  std::atomic<std::uint64_t> changes_replies{0};
-  std::atomic<std::uint64_t> image_replies{0};
-  std::atomic<std::uint64_t> images_encoded{0};    // at most one per picture the core kept
-  std::atomic<std::uint64_t> slow_disconnects{0};  // dropped for not reading
-  std::atomic<std::uint64_t> bytes_out{0};
-  std::atomic<int> clients{0};
+  EDGECARVE_SERVER_FIELDS(EDGECARVE_STATS_ATOMIC)
 };
 
 class Server {

@@ -542,17 +542,9 @@ class Bridge::Impl {
           last_state_ = state;
         }
       } else {
-        reply["bridge"] = {{"viewers", counters_.viewers.load()},
-                           {"viewers_total", counters_.viewers_total.load()},
-                           {"refused", counters_.refused.load()},
-                           {"protocol_errors", counters_.protocol_errors.load()},
-                           {"messages_sent", counters_.messages_sent.load()},
-                           {"bytes_sent", counters_.bytes_sent.load()},
-                           {"dropped_messages", counters_.dropped_messages.load()},
-                           {"stall_disconnects", counters_.stall_disconnects.load()},
-                           {"daemon_connects", counters_.daemon_connects.load()},
-                           {"changes_requests", counters_.changes_requests.load()},
-                           {"map_version", counters_.map_version.load()}};
+        nlohmann::json& json = reply["bridge"];
+        const BridgeCounters& from = counters_;
+        EDGECARVE_BRIDGE_FIELDS(EDGECARVE_STATS_JSON_ATOMIC)
       }
       PostBroadcast(status ? kStatus : kStats, static_cast<std::uint64_t>(now),
                     reply.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));

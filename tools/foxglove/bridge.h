@@ -30,23 +30,27 @@
 #include <string>
 #include <thread>
 
+#include "core/common/stats_fields.h"
 #include "tools/foxglove/bridge_options.h"
 
 namespace edgecarve::foxglove {
 
+#define EDGECARVE_BRIDGE_FIELDS(X)                                                    \
+  X(std::uint64_t, viewers, kState, "open WebSocket connections")                     \
+  X(std::uint64_t, viewers_total, kSum, "connections ever accepted")                  \
+  X(std::uint64_t, refused, kSum, "connections refused: wrong subprotocol, too many") \
+  X(std::uint64_t, protocol_errors, kSum, "malformed client messages (closed)")       \
+  X(std::uint64_t, messages_sent, kSum, "messages queued to viewers")                 \
+  X(std::uint64_t, bytes_sent, kSum, "WebSocket payload bytes queued")                \
+  X(std::uint64_t, dropped_messages, kSum, "messages dropped over max_queue_bytes")   \
+  X(std::uint64_t, stall_disconnects, kSum, "viewers disconnected for not reading")   \
+  X(std::uint64_t, daemon_connects, kSum, "connections to the daemon's socket")       \
+  X(std::uint64_t, daemon_errors, kSum, "failed or broken daemon queries")            \
+  X(std::uint64_t, changes_requests, kSum, "?CHANGES requests sent")                  \
+  X(std::uint64_t, map_version, kState, "newest view version seen")
+
 struct BridgeCounters {
-  std::atomic<std::uint64_t> viewers{0};          // open WebSocket connections
-  std::atomic<std::uint64_t> viewers_total{0};    // ever accepted
-  std::atomic<std::uint64_t> refused{0};          // wrong subprotocol or over max_viewers
-  std::atomic<std::uint64_t> protocol_errors{0};  // malformed client messages (closed)
-  std::atomic<std::uint64_t> messages_sent{0};
-  std::atomic<std::uint64_t> bytes_sent{0};        // WebSocket payload bytes queued
-  std::atomic<std::uint64_t> dropped_messages{0};  // over max_queue_bytes
-  std::atomic<std::uint64_t> stall_disconnects{0};
-  std::atomic<std::uint64_t> daemon_connects{0};
-  std::atomic<std::uint64_t> daemon_errors{0};
-  std::atomic<std::uint64_t> changes_requests{0};
-  std::atomic<std::uint64_t> map_version{0};  // newest version seen
+  EDGECARVE_BRIDGE_FIELDS(EDGECARVE_STATS_ATOMIC)
 };
 
 class Bridge {
