@@ -200,6 +200,7 @@ void CoreLoop::AdoptOrigin() {
   const std::optional<GeoOrigin> origin = inputs_.origin_source->Origin();
   if (!origin || !origin->valid) return;
   inputs_.origin = *origin;
+  if (inputs_.recorder != nullptr) inputs_.recorder->SetOrigin(*origin);
   MapStorage* storage = chunks_ != nullptr ? chunks_->Storage() : nullptr;
   if (storage == nullptr) return;
   try {

@@ -158,6 +158,14 @@ nlohmann::json Recorder::Json() const {
   return json;
 }
 
+void Recorder::SetOrigin(const GeoOrigin& origin) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending_origin_ = origin;
+  }
+  ready_.notify_one();
+}
+
 void Recorder::Run() {
   // Recording is background work, below the core and the drivers (as the
   // snapshots): on a busy computer its queue fills and drops frames instead
@@ -165,7 +173,18 @@ void Recorder::Run() {
   setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
-    ready_.wait(lock, [this] { return finish_ || !queue_.empty() || !lines_.empty(); });
+    ready_.wait(
+        lock, [this] { return finish_ || pending_origin_ || !queue_.empty() || !lines_.empty(); });
+    if (pending_origin_) {  // before the frames queued after it
+      const GeoOrigin origin = *pending_origin_;
+      pending_origin_.reset();
+      lock.unlock();
+      if (const std::string failed = sink_->SetOrigin(origin); !failed.empty()) {
+        EC_LOG(kError, "record") << dir_ << ": the origin is not in the recording: " << failed;
+      }
+      lock.lock();
+      continue;
+    }
     if (!lines_.empty()) WriteLines(lock);  // small: before the next frame
     if (queue_.empty()) {
       if (finish_ && lines_.empty()) return;  // everything queued is written

@@ -26,6 +26,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -72,6 +73,10 @@ class Recorder {
   // Pose thread: queue one raw input line (with its newline), or drop it
   // (counted) when RecordOptions::queue_lines wait.
   void OfferLine(RawLog log, std::string line);
+  // Core thread: the world anchor learnt at the first fix, written into the
+  // recording's header before any later frame (live sources without a
+  // configured origin).
+  void SetOrigin(const GeoOrigin& origin);
   // Writes what is queued, then ends the thread (the core has stopped).
   void Finish();
 
@@ -103,6 +108,7 @@ class Recorder {
 
   std::mutex mutex_;
   std::condition_variable ready_;
+  std::optional<GeoOrigin> pending_origin_;  // under mutex_
   std::deque<std::unique_ptr<Slot>> queue_;
   // Slots to reuse with their pixel buffers; at most queue_frames + 1 exist
   // (the queue and the one being written).

@@ -267,7 +267,7 @@ fs::path FreshRecordingDir(const fs::path& dir) {
 
 RecordingWriter::RecordingWriter(const fs::path& dir, const RecordingHeader& header,
                                  const std::string& config_yaml, int png_compression)
-    : dir_(dir), png_compression_(png_compression) {
+    : dir_(dir), header_(header), png_compression_(png_compression) {
   if (LooksLikeRecording(dir_)) throw InputError(dir_.string(), "already holds a recording");
   std::error_code error;
   fs::create_directories(dir_ / kRecordingImageDir, error);
@@ -291,6 +291,25 @@ RecordingWriter::~RecordingWriter() {
   for (const LogFile& log : logs_) {
     if (log.fd >= 0) close(log.fd);
   }
+}
+
+std::string RecordingWriter::SetOrigin(const GeoOrigin& origin) {
+  RecordingHeader header = header_;
+  header.origin = origin;
+  const std::string text = FormatRecordingHeader(header);
+  const fs::path path = dir_ / kRecordingHeaderFile;
+  const fs::path fresh = path.string() + ".new";
+  unlink(fresh.c_str());  // left by a crash between write and rename
+  if (std::string failed = WriteNewFile(fresh, text.data(), text.size()); !failed.empty()) {
+    return failed;
+  }
+  if (rename(fresh.c_str(), path.c_str()) != 0) {
+    const std::string error = path.string() + ": rename: " + ErrnoText(errno);
+    unlink(fresh.c_str());
+    return error;
+  }
+  header_ = header;
+  return {};
 }
 
 std::optional<std::uint64_t> RecordingWriter::FreeBytes() const {

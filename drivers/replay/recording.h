@@ -100,6 +100,10 @@ class FrameRecordSink {
   virtual std::string AppendLines(RawLog log, const std::string& lines, std::uint64_t* bytes) = 0;
   // Free bytes where the recording goes; nullopt when unknown.
   virtual std::optional<std::uint64_t> FreeBytes() const = 0;
+  // The world anchor learnt after the recording started (live sources
+  // anchored at their first fix, before any frame): "" or why it was not
+  // stored (the header is then as before).
+  virtual std::string SetOrigin(const GeoOrigin& origin) = 0;
 };
 
 // Writes the layout above with POSIX calls (errno reported per call).
@@ -120,12 +124,16 @@ class RecordingWriter final : public FrameRecordSink {
                      std::uint64_t* bytes) override;
   std::string AppendLines(RawLog log, const std::string& lines, std::uint64_t* bytes) override;
   std::optional<std::uint64_t> FreeBytes() const override;  // statvfs of the folder
+  // Replaces recording.txt by one with the origin (a new file renamed over
+  // it, so a crash leaves one or the other).
+  std::string SetOrigin(const GeoOrigin& origin) override;
 
   const std::filesystem::path& Dir() const { return dir_; }
   std::uint64_t BytesAtStart() const { return bytes_at_start_; }  // header + configuration
 
  private:
   std::filesystem::path dir_;
+  RecordingHeader header_;
   int png_compression_ = 1;
   int index_fd_ = -1;
   std::uint64_t index_size_ = 0;  // bytes of complete lines in frames.txt

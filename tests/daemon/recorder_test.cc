@@ -59,6 +59,12 @@ class FakeSink final : public FrameRecordSink {
     return {};
   }
   std::optional<std::uint64_t> FreeBytes() const override { return free_bytes.load(); }
+  std::string SetOrigin(const GeoOrigin& o) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    origin = o;
+    frames_before_origin = frames.size();
+    return {};
+  }
   void WaitEntered(int n) {
     std::unique_lock<std::mutex> lock(mutex);
     changed.wait(lock, [&] { return entered >= n; });
@@ -80,6 +86,8 @@ class FakeSink final : public FrameRecordSink {
   bool fail_lines = false;
   std::atomic<std::uint64_t> free_bytes{std::uint64_t{1} << 40};
   std::string can, gnss;
+  std::optional<GeoOrigin> origin;
+  std::size_t frames_before_origin = 0;
 };
 
 RecordOptions Options(int queue_frames, std::int64_t max_bytes) {
@@ -222,6 +230,22 @@ TEST(Recorder, LowDiskSpacePausesTheRecording) {
   ASSERT_EQ(sink->frames.size(), 3u);
   EXPECT_EQ(sink->frames[0].sequence, 5u);
   EXPECT_STREQ(recorder.State(), "stopped");
+}
+
+// The origin learnt at the first fix reaches the recording before the
+// frames offered after it.
+TEST(Recorder, AnOriginLearntLaterIsStoredBeforeTheNextFrames) {
+  auto owned = std::make_unique<FakeSink>();
+  FakeSink* sink = owned.get();
+  Recorder recorder(Options(64, 0), std::move(owned), 0, "test");
+  recorder.Start();
+  recorder.SetOrigin(GeoOrigin{48.2, 11.6, 520.0, true});
+  for (std::uint64_t k = 0; k < 5; ++k) recorder.Offer(MakeFrame(k), Pose(k));
+  recorder.Finish();
+  ASSERT_TRUE(sink->origin.has_value());
+  EXPECT_DOUBLE_EQ(sink->origin->longitude_deg, 11.6);
+  EXPECT_EQ(sink->frames_before_origin, 0U);
+  EXPECT_EQ(sink->frames.size(), 5U);
 }
 
 TEST(Recorder, OptionsAreChecked) {

@@ -32,6 +32,7 @@
 
 #include "daemon/state/journal.h"
 #include "drivers/can/candump_log.h"
+#include "drivers/replay/recording.h"
 #include "tests/common/private_network.h"
 #include "tests/common/test_support.h"
 #include "tests/integration/daemon_process.h"
@@ -561,6 +562,10 @@ TEST_F(LiveSourcesTest, TheFirstFixAnchorsANewMapAndARestartKeepsIt) {
   std::vector<nlohmann::json> origins = OriginRecords(dir_ / "state");
   ASSERT_EQ(origins.size(), 1U);
   EXPECT_EQ(origins[0]["origin"], first_origin);
+  // The recording made meanwhile says where it is too.
+  const RecordingHeader recorded = ReadRecordingHeader(Recording() / "recording.txt");
+  ASSERT_TRUE(recorded.origin.valid);
+  EXPECT_NEAR(recorded.origin.latitude_deg, first_origin[0].get<double>(), 1e-9);
 
   ChildProcess again(Args(), ShimEnv(*drive_, raw, epoch), dir_ / "daemon2.log");
   ASSERT_TRUE(testing::WaitForSocket(Socket(), 30 * kSecond)) << again.Log();

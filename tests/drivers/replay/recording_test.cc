@@ -115,6 +115,16 @@ TEST(Recording, WithoutOriginAndInAnExistingRecordingDir) {
   EXPECT_FALSE(back.origin.valid);
   EXPECT_EQ(back.frame_convention, "kitti_odometry");
   EXPECT_EQ(back.source, "/dev/video-fake0");
+  {
+    // Live sources anchored at their first fix: the origin comes later.
+    RecordingWriter writer(dir / "late", h, "");
+    EXPECT_EQ(writer.SetOrigin(GeoOrigin{48.2, 11.6, 520.0, true}), "");
+  }
+  const RecordingHeader late = ReadRecordingHeader(dir / "late" / "recording.txt");
+  EXPECT_TRUE(late.origin.valid);
+  EXPECT_DOUBLE_EQ(late.origin.latitude_deg, 48.2);
+  EXPECT_EQ(late.frame_convention, "kitti_odometry");
+  EXPECT_FALSE(std::filesystem::exists(dir / "late" / "recording.txt.new"));
   // A second recorder never writes into a recording; a restart gets dir-2.
   EXPECT_THROW(RecordingWriter(dir / "rec", h, ""), InputError);
   EXPECT_EQ(FreshRecordingDir(dir / "rec"), dir / "rec-2");
