@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <set>
 #include <vector>
 
@@ -34,6 +35,7 @@ enum ChannelId : std::uint32_t {
 };
 
 constexpr DurationNs kQueryTimeoutNs = 10 * kNanosPerSecond;
+constexpr std::size_t kRecentLogs = 32;  // log messages a new log subscriber gets
 
 std::vector<Channel> Channels() {
   const std::string object_schema = R"({"type":"object","properties":{"class":{"type":"string"}}})";
@@ -226,6 +228,11 @@ class Bridge::Impl {
         }
         connection.subscriptions[id] = channel;
         if (channel == kImage) image_subscribers_.fetch_add(1);
+        if (channel == kLog) {
+          for (const auto& [time_ns, payload] : recent_logs_) {
+            TrySend(connection, id, time_ns, *payload);
+          }
+        }
         if (channel == kMesh) {
           std::lock_guard<std::mutex> lock(mutex_);
           cursors_[{serial, id}] = MeshCursor{};  // a new subscriber gets the whole map once
@@ -291,6 +298,10 @@ class Bridge::Impl {
   // Every subscriber of a channel (not the mesh, whose parts follow cursors).
   void Broadcast(std::uint32_t channel, std::uint64_t time_ns,
                  const std::shared_ptr<const std::string>& payload) {
+    if (channel == kLog) {
+      recent_logs_.emplace_back(time_ns, payload);
+      if (recent_logs_.size() > kRecentLogs) recent_logs_.pop_front();
+    }
     for (auto& [serial, connection] : connections_) {
       for (const auto& [id, subscribed] : connection.subscriptions) {
         if (subscribed == channel) TrySend(connection, id, time_ns, *payload);
@@ -564,6 +575,10 @@ class Bridge::Impl {
   // WebSocket thread only.
   std::uint64_t next_serial_ = 0;
   std::map<std::uint64_t, Connection> connections_;
+  // The newest log messages (time, payload), sent to a viewer when it
+  // subscribes to the log, so that one that comes late still sees what
+  // happened (at most kRecentLogs).
+  std::deque<std::pair<std::uint64_t, std::shared_ptr<const std::string>>> recent_logs_;
   std::map<Handle, std::uint64_t, std::owner_less<Handle>> serial_of_;
 
   // Daemon thread only.
