@@ -32,6 +32,8 @@ ChunkStore::ChunkStore(MapStorage* storage)
 }
 
 void ChunkStore::Append(TriangleMesh chunk) {
+  // What an earlier run froze already along the seam of a carried-on map.
+  if (!storage_->CarriedSeam().empty()) chunk = WithoutTriangles(chunk, storage_->CarriedSeam());
   auto entry = std::make_shared<RetiredChunk>();
   entry->vertices = chunk.vertices.size();
   entry->triangles = chunk.triangles.size();

@@ -32,7 +32,8 @@ const std::vector<ConfigKeyText>& ConfigKeyTexts() {
       {"server.max_output_bytes", "",
        "Reply bytes queued for one client before it is disconnected as too slow."},
       {"server.max_mesh_bytes", "",
-       "Largest mesh a ?MESH reply carries; a larger map must be asked for by centre and radius."},
+       "Largest reply built at once: a ?MESH part (centre and radius) and a ?CHANGES batch. The "
+       "whole map is streamed whatever its size."},
       {"snapshots.period_s", "",
        "A snapshot of the map every period; 0 = only on request (edgecarvectl snapshot) and at "
        "exit."},

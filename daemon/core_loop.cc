@@ -28,8 +28,16 @@ CoreLoop::CoreLoop(const DaemonOptions& options, CoreInputs inputs, MapBuilder* 
       budget_(options_.budget, inputs_.budget_policy) {
   const auto gap = static_cast<DurationNs>(options_.sources.max_pose_gap_ms * kNanosPerMilli);
   tracks_.assign(inputs_.poses.size(), PoseTrack(gap));
+  // What the builder holds already (a map carried on from an earlier run)
+  // is in the first view, so the first snapshot can name it.
   auto view = std::make_shared<MapView>();
-  view->live = std::make_shared<const TriangleMesh>();
+  const MapBuilder::LiveState live = builder_->Live();
+  view->live = live.mesh ? live.mesh : std::make_shared<const TriangleMesh>();
+  view->live_input = live.input;
+  if (chunks_ != nullptr) {
+    view->retired = chunks_->ChunksForView(0);
+    view->next_chunk = chunks_->NextIndex();
+  }
   view->origin = inputs_.origin;
   view->frame = inputs_.frame_convention;
   view_ = view;
@@ -231,8 +239,9 @@ void CoreLoop::Publish() {
   const TimestampNs start = MonotonicNowNs();
   view_requested_.store(false, std::memory_order_relaxed);
   auto view = std::make_shared<MapView>();
-  view->live = builder_->LiveMesh();
-  if (!view->live) view->live = std::make_shared<const TriangleMesh>();
+  const MapBuilder::LiveState live = builder_->Live();
+  view->live = live.mesh ? live.mesh : std::make_shared<const TriangleMesh>();
+  view->live_input = live.input;
   view->version = ++version_;
   if (chunks_ != nullptr) {
     view->retired = chunks_->ChunksForView(view->version);

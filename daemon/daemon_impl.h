@@ -70,6 +70,7 @@ class DaemonImpl final : public MapQuery {
   std::unique_ptr<ChunkStore> chunks_;
   std::unique_ptr<RetiredSurfaceSink> sink_;
   std::unique_ptr<MapBuilder> builder_;
+  bool carried_on_ = false;  // the back-end went on from an earlier run's live surface
   EdgecarvePipeline* pipeline_ = nullptr;  // builder_, when it is the production pipeline
   std::unique_ptr<Recorder> recorder_;     // before core_, which offers it frames
   std::unique_ptr<CoreLoop> core_;

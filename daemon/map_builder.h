@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/common/image.h"
+#include "core/common/map_input.h"
 #include "core/common/pose.h"
 #include "core/common/stats_fields.h"
 #include "core/mesh/triangle_mesh.h"
@@ -61,6 +62,14 @@ class MapBuilder {
   virtual void Finish() = 0;
   // A copy of the live surface (the caller publishes it).
   virtual std::shared_ptr<const TriangleMesh> LiveMesh() = 0;
+  // The live surface together with the back-end input that carves it
+  // (Carver::LiveInput), taken at the same moment; `input` is null for
+  // builders that cannot hand their live state to a later run.
+  struct LiveState {
+    std::shared_ptr<const TriangleMesh> mesh;
+    std::shared_ptr<const MapUpdate> input;
+  };
+  virtual LiveState Live() { return {LiveMesh(), nullptr}; }
   virtual MapCounts Counts() const = 0;
   // The edge-points tracked in the latest frame, in pixels (for display;
   // builders without a front-end have none).

@@ -2,8 +2,14 @@
 
 #include <sys/statvfs.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <unordered_set>
 
+#include "core/carving/map_export.h"
 #include "core/common/error.h"
 #include "core/common/log.h"
 #include "core/common/time.h"
@@ -49,6 +55,67 @@ void RemoveAbandonedPieceWrites(const fs::path& tiles) {
     EC_LOG(kInfo, "state") << "removed " << it->path().string()
                            << " (left by a process that died while writing)";
   }
+}
+
+// The newest live snapshot of the map, when a new run can go on from it:
+// its back-end input was kept and no run has frozen or carried it on since.
+const LiveRecord* CarryCandidate(const MapState& map) {
+  const LiveRecord* newest = nullptr;
+  for (const auto& [run, live] : map.last_live) {
+    if (newest == nullptr || live.journal_index > newest->journal_index) newest = &live;
+  }
+  if (newest == nullptr || newest->input.empty() || map.frozen_runs.count(newest->run) > 0 ||
+      map.carried_runs.count(newest->run) > 0) {
+    return nullptr;
+  }
+  return newest;
+}
+
+// The input kept with `live`, as one update, without the points that are
+// frozen surface already (retired after that snapshot, or by a run that
+// carried it on and died before its own first snapshot): carving them again
+// would build that surface twice.
+MapUpdate ReadCarriedInput(const fs::path& dir, const MapState& map, const LiveRecord& live,
+                           std::uint64_t* dropped) {
+  const fs::path path = dir / live.input;
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), std::string("cannot open: ") + std::strerror(errno));
+  MapUpdate input;
+  for (MapUpdate& update : ReadMapInput(in, path.string())) {
+    std::move(update.cameras.begin(), update.cameras.end(), std::back_inserter(input.cameras));
+    std::move(update.points.begin(), update.points.end(), std::back_inserter(input.points));
+  }
+  // The back-end must take it whole: checked here, where a bad file can
+  // still be frozen instead.
+  std::unordered_set<CameraId> cameras;
+  for (const MapCamera& c : input.cameras) {
+    if (!cameras.insert(c.id).second) {
+      throw InputError(path.string(), "camera " + std::to_string(c.id) + " listed twice");
+    }
+    if (!c.world_from_camera.matrix().allFinite()) {
+      throw InputError(path.string(), "camera " + std::to_string(c.id) + ": non-finite pose");
+    }
+  }
+  std::unordered_set<PointId> points;
+  for (const MapPoint& p : input.points) {
+    if (!points.insert(p.id).second || !p.point_in_world.allFinite()) {
+      throw InputError(path.string(),
+                       "point " + std::to_string(p.id) + ": listed twice or non-finite");
+    }
+  }
+  std::unordered_set<std::string> frozen_since;
+  for (const FrozenPiece& piece : map.pieces) {
+    if (!FrozenAfter(piece, live)) continue;
+    for (const auto& v : ReadPlyFile(dir / piece.file).vertices) {
+      frozen_since.insert(StoredPointKey(v));
+    }
+  }
+  const std::size_t before = input.points.size();
+  std::erase_if(input.points, [&](const MapPoint& p) {
+    return frozen_since.count(StoredPointKey(p.point_in_world)) > 0;
+  });
+  *dropped = before - input.points.size();
+  return input;
 }
 
 }  // namespace
@@ -104,50 +171,48 @@ std::unique_ptr<MapStorage> MapStorage::Open(const fs::path& dir, const MapOptio
   if (storage->resumed_) {
     storage->map_ = newest->info;
     storage->frozen_ = newest->pieces;
+    if (const LiveRecord* live = CarryCandidate(*newest)) {
+      try {
+        std::uint64_t dropped = 0;
+        storage->carried_input_ = ReadCarriedInput(dir, *newest, *live, &dropped);
+        storage->carries_ = CarriedLive{live->run, live->sequence};
+        std::vector<Eigen::Vector3d> points;
+        for (const MapPoint& p : storage->carried_input_->points)
+          points.push_back(p.point_in_world);
+        storage->carried_seam_ = FrozenTrianglesAmong(dir, *newest, points);
+        EC_LOG(kInfo, "state") << "going on from the live surface of run " << live->run
+                               << " (snapshot " << live->sequence << ", "
+                               << storage->carried_input_->points.size() << " points, "
+                               << storage->carried_input_->cameras.size() << " cameras, "
+                               << storage->carried_seam_.size() << " frozen seam triangles"
+                               << (dropped > 0 ? ", " + std::to_string(dropped) +
+                                                     " points frozen since left out"
+                                               : std::string())
+                               << ")";
+      } catch (const InputError& e) {
+        EC_LOG(kError, "state") << "the live surface of run " << live->run
+                                << " cannot be carried on, it is frozen instead: " << e.what();
+        storage->carried_input_.reset();
+      }
+    }
   } else {
     storage->map_ = wanted;
     storage->map_.map = state.next_map;
     storage->map_.tile_m = options.tile_m;
     start.push_back(MapRecord(storage->map_));
   }
-  start.push_back(RunRecord(storage->map_.map, storage->run_, source, storage->resumed_));
+  start.push_back(
+      RunRecord(storage->map_.map, storage->run_, source, storage->resumed_, storage->carries_));
   storage->journal_->Append(start);
 
   if (storage->resumed_) {
-    // Freeze the live surface of earlier runs (a crash leaves it only in
-    // their last live snapshot). Later freezes see the earlier ones' pieces.
+    // Freeze the live surface of earlier runs that this run does not carry
+    // on (a crash leaves it only in their last live snapshot). Later
+    // freezes see the earlier ones' pieces.
     MapState map = *newest;
     for (std::uint64_t earlier : newest->runs) {
-      if (map.frozen_runs.count(earlier) > 0 || map.last_live.count(earlier) == 0) continue;
-      TriangleMesh surface;
-      try {
-        surface = UnfrozenLiveSurface(dir, map, earlier);
-      } catch (const InputError& e) {
-        EC_LOG(kError, "state") << "live snapshot of run " << earlier
-                                << " unreadable, not frozen: " << e.what();
-        continue;
-      }
-      const std::uint64_t chunk = storage->first_chunk_++;
-      std::vector<FrozenPiece> pieces;
-      std::vector<nlohmann::json> records =
-          WriteChunkPieces(dir, storage->map_, storage->run_, earlier, chunk, surface, &pieces);
-      if (records.empty()) {
-        records.push_back({{"type", "chunk"},
-                           {"map", storage->map_.map},
-                           {"run", storage->run_},
-                           {"chunk", chunk},
-                           {"pieces", 0}});
-      }
-      records.back()["freezes"] = {earlier};
-      storage->journal_->Append(records);
-      map.frozen_runs.insert(earlier);
-      for (const auto& p : pieces) {
-        map.pieces.push_back(p);
-        storage->frozen_.push_back(p);
-      }
-      EC_LOG(kInfo, "state") << "froze the live surface of run " << earlier << ": "
-                             << surface.triangles.size() << " triangles in " << pieces.size()
-                             << " tile piece(s)";
+      if (storage->carries_ && storage->carries_->run == earlier) continue;
+      storage->FreezeLiveSurface(&map, earlier);
     }
   }
   RemoveAbandonedPieceWrites(dir / "tiles");
@@ -160,6 +225,39 @@ std::unique_ptr<MapStorage> MapStorage::Open(const fs::path& dir, const MapOptio
                          << storage->used_bytes_.load() / kMiB << " MiB"
                          << (state.bad_records > 0 ? " (torn journal tail ignored)" : "");
   return storage;
+}
+
+void MapStorage::FreezeLiveSurface(MapState* map, std::uint64_t run) {
+  if (map->frozen_runs.count(run) > 0 || map->carried_runs.count(run) > 0 ||
+      map->last_live.count(run) == 0) {
+    return;
+  }
+  TriangleMesh surface;
+  try {
+    surface = UnfrozenLiveSurface(dir_, *map, run);
+  } catch (const InputError& e) {
+    EC_LOG(kError, "state") << "live snapshot of run " << run
+                            << " unreadable, not frozen: " << e.what();
+    return;
+  }
+  const std::uint64_t chunk = first_chunk_++;
+  std::vector<FrozenPiece> pieces;
+  std::vector<nlohmann::json> records =
+      WriteChunkPieces(dir_, map_, run_, run, chunk, surface, &pieces);
+  if (records.empty()) {
+    records.push_back(
+        {{"type", "chunk"}, {"map", map_.map}, {"run", run_}, {"chunk", chunk}, {"pieces", 0}});
+  }
+  records.back()["freezes"] = {run};
+  journal_->Append(records);
+  map->frozen_runs.insert(run);
+  for (const auto& p : pieces) {
+    map->pieces.push_back(p);
+    frozen_.push_back(p);
+  }
+  EC_LOG(kInfo, "state") << "froze the live surface of run " << run << ": "
+                         << surface.triangles.size() << " triangles in " << pieces.size()
+                         << " tile piece(s)";
 }
 
 std::uint64_t MapStorage::FrozenTriangles() const {
@@ -205,7 +303,10 @@ void MapStorage::CountNotStored(std::uint64_t triangles) {
 }
 
 nlohmann::json MapStorage::DiskStatus() const {
+  nlohmann::json carries = nullptr;
+  if (carries_) carries = {{"run", carries_->run}, {"sequence", carries_->sequence}};
   return {{"map", map_.map},
+          {"carries", carries},
           {"run", run_},
           {"resumed", resumed_},
           {"used_bytes", used_bytes_.load()},

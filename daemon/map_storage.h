@@ -3,10 +3,14 @@
 //
 // Open() reads the journal (daemon/state/journal.h) and either resumes the
 // newest map or starts a new one (docs/DAEMON.md, "Resume rules"). When it
-// resumes, the live surface of earlier runs that was never retired (each
-// run's last live snapshot, without what frozen pieces already hold) becomes
-// frozen surface of this run first, as its first chunks, so that it stays in
-// the map however the new run goes on. Nothing in the directory is removed.
+// resumes, the run goes on from the newest live snapshot: its back-end input
+// (kept beside it) is handed to the back-end first (TakeCarriedInput), which
+// carves that live surface again and carries it on, so the new surface
+// continues the old instead of being built a second time over it. Live
+// surface of earlier runs that cannot be carried on (no input kept, or
+// unreadable) becomes frozen surface of this run first, as its first chunks,
+// without what frozen pieces already hold, so that it stays in the map
+// however the new run goes on. Nothing in the directory is removed.
 //
 // Disk budget: the bytes of the state directory are counted once at Open()
 // and then as files are written and pruned; BudgetReached() also looks at
@@ -21,9 +25,13 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <unordered_set>
+#include <utility>
 #include <vector>
 
+#include "core/common/map_input.h"
 #include "daemon/options.h"
 #include "daemon/state/journal.h"
 #include "daemon/state/map_state.h"
@@ -58,6 +66,15 @@ class MapStorage {
   const std::vector<FrozenPiece>& Frozen() const { return frozen_; }
   std::uint64_t FirstChunk() const { return first_chunk_; }
   std::uint64_t FrozenTriangles() const;
+  // The live snapshot this run goes on from, if any, and its back-end input
+  // (once: the input is moved out), without the points that became frozen
+  // surface after it.
+  const std::optional<CarriedLive>& Carries() const { return carries_; }
+  std::optional<MapUpdate> TakeCarriedInput() { return std::exchange(carried_input_, {}); }
+  // Frozen triangles with all corners in the carried-on input (keys as in
+  // daemon/state/map_state.h): the back-end may retire them again, and the
+  // chunk store leaves them out. Empty when nothing is carried on.
+  const std::unordered_set<std::string>& CarriedSeam() const { return carried_seam_; }
 
   StateJournal& Journal() { return *journal_; }
 
@@ -71,6 +88,9 @@ class MapStorage {
 
  private:
   MapStorage(std::filesystem::path dir, const MapOptions& options);
+  // Writes the unfrozen live surface of `run` as this run's next chunk, with
+  // `freezes` in its record; `map` learns it.
+  void FreezeLiveSurface(MapState* map, std::uint64_t run);
 
   std::filesystem::path dir_;
   MapOptions options_;
@@ -81,6 +101,9 @@ class MapStorage {
   bool resumed_ = false;
   std::vector<FrozenPiece> frozen_;
   std::uint64_t first_chunk_ = 1;
+  std::optional<CarriedLive> carries_;
+  std::optional<MapUpdate> carried_input_;
+  std::unordered_set<std::string> carried_seam_;
 
   std::atomic<std::int64_t> used_bytes_{0};
   std::atomic<std::int64_t> free_bytes_{-1};

@@ -16,6 +16,7 @@
 
 #include "core/common/geo.h"
 #include "core/common/image.h"
+#include "core/common/map_input.h"
 #include "core/common/time.h"
 #include "core/mesh/triangle_mesh.h"
 
@@ -69,7 +70,10 @@ struct CameraPicture {
 };
 
 struct MapView {
-  std::shared_ptr<const TriangleMesh> live;                  // never null
+  std::shared_ptr<const TriangleMesh> live;  // never null
+  // The back-end input that carves `live` (MapBuilder::Live), kept with each
+  // live snapshot so a restart goes on from it; null when the builder has none.
+  std::shared_ptr<const MapUpdate> live_input;
   std::vector<std::shared_ptr<const RetiredChunk>> retired;  // in retirement order
   GeoOrigin origin;
   std::string frame = "enu";       // world frame convention of the source

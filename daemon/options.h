@@ -32,7 +32,10 @@ struct ServerOptions {
   int max_clients = 64;                        // further connections get an ERROR and are closed
   int max_request_bytes = 4096;                // longest request line, bytes
   std::int64_t max_output_bytes = 64LL << 20;  // queued reply bytes per client before disconnect
-  std::int64_t max_mesh_bytes = 48LL << 20;    // largest PLY a ?MESH reply carries, bytes
+  // Largest reply built at once, bytes: a ?MESH part (center + radius) and a
+  // ?CHANGES batch. The whole map (?MESH without a radius) is streamed one
+  // piece file at a time as the client reads, whatever its size.
+  std::int64_t max_mesh_bytes = 48LL << 20;
 
   void Check() const;  // throws OptionError
 };

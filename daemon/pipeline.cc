@@ -1,7 +1,9 @@
 #include "daemon/pipeline.h"
 
+#include <algorithm>
 #include <exception>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "core/common/error.h"
 #include "core/common/log.h"
@@ -51,6 +53,7 @@ void EdgecarvePipeline::BackendLoop() {
     bool failed = false;
     CarverStats stats;
     std::shared_ptr<TriangleMesh> mesh;
+    std::shared_ptr<MapUpdate> input;
     try {
       stats = carver_.Update(update);
       // The live mesh is extracted when the back-end has caught up, or when
@@ -64,6 +67,9 @@ void EdgecarvePipeline::BackendLoop() {
       if (extract) {
         mesh = std::make_shared<TriangleMesh>();
         carver_.ExtractLiveMesh(mesh.get());
+        // With the mesh, what carves it: a snapshot keeps both, so that a
+        // restart can go on with this surface (MapBuilder::Live).
+        input = std::make_shared<MapUpdate>(carver_.LiveInput());
         last_extract_ns_ = MonotonicNowNs();
       }
     } catch (const InputError& e) {
@@ -88,7 +94,10 @@ void EdgecarvePipeline::BackendLoop() {
         EC_LOG(kWarning, "core") << stats.cameras_outside_o
                                  << " live camera(s) outside carved space after a back-end update";
       }
-      if (mesh) mesh_ = std::move(mesh);
+      if (mesh) {
+        mesh_ = std::move(mesh);
+        input_ = std::move(input);
+      }
     }
     work_done_.notify_all();
   }
@@ -129,6 +138,7 @@ FrameWork EdgecarvePipeline::ProcessFrame(const Frame& frame, const Rigid3d& wor
         errors.push_back(point.mean_reprojection_error_px);
       }
     }
+    ShiftIds(&*result.update);
     // Room for this update first: the core waits rather than let the queue grow.
     work.backend_wait_ns = WaitForRoom(max_waiting - 1);
     {
@@ -147,6 +157,7 @@ FrameWork EdgecarvePipeline::ProcessFrame(const Frame& frame, const Rigid3d& wor
 
 void EdgecarvePipeline::Finish() {
   MapUpdate rest = frontend_.Finish();
+  ShiftIds(&rest);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!rest.cameras.empty() || !rest.points.empty()) waiting_.push_back(std::move(rest));
@@ -159,6 +170,59 @@ void EdgecarvePipeline::Finish() {
 std::shared_ptr<const TriangleMesh> EdgecarvePipeline::LiveMesh() {
   std::lock_guard<std::mutex> lock(mutex_);
   return mesh_;
+}
+
+MapBuilder::LiveState EdgecarvePipeline::Live() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return {mesh_, input_};
+}
+
+void EdgecarvePipeline::ShiftIds(MapUpdate* update) const {
+  if (camera_id_offset_ == 0 && point_id_offset_ == 0) return;
+  for (MapCamera& camera : update->cameras) camera.id += camera_id_offset_;
+  for (MapPoint& point : update->points) {
+    point.id += point_id_offset_;
+    for (CameraId& id : point.seen_by) id += camera_id_offset_;
+  }
+}
+
+CarverStats EdgecarvePipeline::CarryOn(MapUpdate input) {
+  // Dense ids from 0, in the input's order (ascending), so they stay small
+  // however many restarts a map sees.
+  std::unordered_map<CameraId, CameraId> camera_ids;
+  for (MapCamera& camera : input.cameras) {
+    const CameraId id = camera_ids.size();
+    camera_ids.emplace(camera.id, id);
+    camera.id = id;
+  }
+  PointId next_point = 0;
+  for (MapPoint& point : input.points) {
+    point.id = next_point++;
+    std::vector<CameraId> known;
+    for (CameraId id : point.seen_by) {
+      const auto it = camera_ids.find(id);
+      if (it != camera_ids.end()) known.push_back(it->second);
+    }
+    std::sort(known.begin(), known.end());
+    point.seen_by = std::move(known);
+  }
+  camera_id_offset_ = camera_ids.size();
+  point_id_offset_ = next_point;
+  std::unique_lock<std::mutex> lock(mutex_);
+  work_done_.wait(lock, [this] { return waiting_.empty() && !busy_; });
+  const std::uint64_t failures = backend_failures_;
+  CarverStats carried;
+  for (MapUpdate& update : Carver::InCameraOrder(std::move(input))) {
+    waiting_.push_back(std::move(update));
+    work_ready_.notify_one();
+    work_done_.wait(lock, [this] { return waiting_.empty() && !busy_; });
+    carried.points_inserted += last_stats_.points_inserted;
+  }
+  if (backend_failures_ != failures) {
+    throw InputError("carried-on live input", "the back-end rejected it (see the log)");
+  }
+  carried.surface_triangles = last_stats_.surface_triangles;
+  return carried;
 }
 
 MapCounts EdgecarvePipeline::Counts() const {

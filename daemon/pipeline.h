@@ -47,6 +47,15 @@ class EdgecarvePipeline final : public MapBuilder {
                          int degrade_level) override;
   void Finish() override;
   std::shared_ptr<const TriangleMesh> LiveMesh() override;
+  LiveState Live() override;
+
+  // Before the first frame: carves the live input an earlier run left
+  // (Carver::LiveInput, kept with its last live snapshot) as this back-end's
+  // first update, so the map goes on from that surface instead of building a
+  // second one over it. Its cameras and points are renumbered from 0 and
+  // this run's front-end ids are shifted above them. Blocks until carved;
+  // returns what the update did. Throws InputError for a malformed input.
+  CarverStats CarryOn(MapUpdate input);
   MapCounts Counts() const override;
   std::vector<Eigen::Vector2f> TrackedPixels() const override { return frontend_.TrackedPixels(); }
 
@@ -61,12 +70,18 @@ class EdgecarvePipeline final : public MapBuilder {
   void BackendLoop();
   // Blocks until at most `max_waiting` updates wait; returns the time waited.
   DurationNs WaitForRoom(std::size_t max_waiting);
+  // This run's ids shifted above the carried-on input's (CarryOn).
+  void ShiftIds(MapUpdate* update) const;
   // Back-end time spent since the last call (updates and mesh extraction).
   DurationNs TakeBackendTime();
 
   BudgetPolicyOptions budget_policy_;
   EdgePointFrontend frontend_;
   Carver carver_;  // back-end thread only
+  // Added to the front-end's camera and point ids (core thread; set by
+  // CarryOn before any frame): the carried-on input holds the ids below.
+  std::uint64_t camera_id_offset_ = 0;
+  std::uint64_t point_id_offset_ = 0;
   bool keep_points_ = false;
   PlyPointCloud accepted_points_;  // core thread only
 
@@ -77,6 +92,7 @@ class EdgecarvePipeline final : public MapBuilder {
   bool busy_ = false;  // the back-end is running an update
   bool stop_ = false;
   std::shared_ptr<const TriangleMesh> mesh_;
+  std::shared_ptr<const MapUpdate> input_;  // extracted with mesh_
   CarverStats last_stats_;
   std::uint64_t backend_failures_ = 0;
   std::uint64_t updates_with_cameras_outside_o_ = 0;

@@ -400,23 +400,22 @@ void Server::Handle(Client& client, const std::string& line) {
       const std::optional<MapCrop> crop = CropOf(request.params);
       const std::shared_ptr<const MapView> view = query_->View();
       const PlyMetadata metadata = MapMetadata(*view, query_->SnapshotSequence());
-      // The whole map is streamed from the view (one chunk file at a time);
-      // a crop is small by construction and encoded at once.
+      // The whole map is streamed from the view, one piece file at a time as
+      // the client reads, so its size costs no memory and is not capped; a
+      // crop is encoded at once, within max_mesh_bytes.
       std::unique_ptr<MapPlyStream> stream;
       std::optional<std::string> bytes;
       if (!crop) {
         stream = std::make_unique<MapPlyStream>(view, metadata);
-        if (stream->Bytes() <= static_cast<std::uint64_t>(options_.max_mesh_bytes)) {
-          bytes = std::string();
-        }
+        bytes = std::string();
       } else {
         bytes = EncodeMapPly(*view, metadata, crop, options_.max_mesh_bytes);
       }
       if (!bytes) {
         counters_.errors.fetch_add(1);
-        Queue(client, ErrorLine("mesh larger than max_mesh_bytes (" +
+        Queue(client, ErrorLine("mesh part larger than max_mesh_bytes (" +
                                 std::to_string(options_.max_mesh_bytes) +
-                                "); ask for a part with ?MESH={\"center\":[x,y,z],\"radius\":r};"));
+                                "); ask for a smaller radius, or for the whole map with ?MESH;"));
         return;
       }
       nlohmann::json header = {{"class", "MESH"},

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "core/carving/map_export.h"
 #include "core/common/error.h"
 #include "core/common/log.h"
 #include "daemon/map_ply.h"
@@ -31,6 +32,11 @@ std::string SnapshotName(std::uint64_t sequence) {
   char name[40];
   std::snprintf(name, sizeof name, "mesh-%06llu.ply", static_cast<unsigned long long>(sequence));
   return name;
+}
+
+// The back-end input kept beside snapshot `ply` (core/carving/map_export.h).
+std::filesystem::path InputPathOf(const std::filesystem::path& ply) {
+  return std::filesystem::path(ply).replace_extension(".input");
 }
 
 }  // namespace
@@ -158,9 +164,18 @@ std::optional<SnapshotEvent> SnapshotWriter::WriteOne(const MapView& view) {
       metadata.extra_comments.push_back("edgecarve live map " + std::to_string(storage->Map().map) +
                                         " run " + std::to_string(storage->Run()));
     }
+    // The input first: a record names files that are both durable.
+    const bool keep_input = storage != nullptr && view.live_input != nullptr;
+    if (keep_input) {
+      WriteFileAtomically(InputPathOf(event.path), [&](std::ostream& out) {
+        WriteMapInputHeader(out);
+        WriteMapUpdate(*view.live_input, out);
+      });
+      event.bytes += std::filesystem::file_size(InputPathOf(event.path));
+    }
     WriteFileAtomically(event.path,
                         [&](std::ostream& out) { WriteMapPly(live_part, metadata, out); });
-    event.bytes = std::filesystem::file_size(event.path);
+    event.bytes += std::filesystem::file_size(event.path);
     if (storage != nullptr) {
       storage->AddBytes(static_cast<std::int64_t>(event.bytes));
       LiveRecord record;
@@ -169,7 +184,9 @@ std::optional<SnapshotEvent> SnapshotWriter::WriteOne(const MapView& view) {
       record.file = event.path.filename().string();
       record.triangles = event.triangles;
       record.next_chunk = view.next_chunk;
-      // Named only once durable; from here on a restart freezes this surface.
+      if (keep_input) record.input = InputPathOf(event.path).filename().string();
+      // Named only once durable; from here on a restart goes on from this
+      // surface (or freezes it).
       storage->Journal().Append({LiveSnapshotRecord(storage->Map().map, record)});
     }
     ReplaceSymlinkAtomically(LatestPath(), event.path.filename().string());
@@ -208,9 +225,11 @@ void SnapshotWriter::Prune() {
   if (numbered.size() <= keep) return;
   MapStorage* storage = chunks_ != nullptr ? chunks_->Storage() : nullptr;
   for (std::size_t i = 0; i + keep < numbered.size(); ++i) {
-    const auto bytes = std::filesystem::file_size(numbered[i].second, error);
-    if (std::filesystem::remove(numbered[i].second, error) && storage != nullptr) {
-      storage->AddBytes(-static_cast<std::int64_t>(bytes));
+    for (const auto& path : {numbered[i].second, InputPathOf(numbered[i].second)}) {
+      const auto bytes = std::filesystem::file_size(path, error);
+      if (std::filesystem::remove(path, error) && storage != nullptr) {
+        storage->AddBytes(-static_cast<std::int64_t>(bytes));
+      }
     }
   }
   try {

@@ -101,6 +101,7 @@ void Carver::Impl::AddCamera(const MapCamera& camera, std::vector<Candidate>* ca
   CameraRecord& rec = cameras_[slot];
   rec = CameraRecord();
   rec.id = camera.id;
+  rec.time_ns = camera.time_ns;
   rec.center = Point(c.x(), c.y(), c.z());
   rec.world_from_camera_rotation = camera.world_from_camera.rotation();
   rec.alive = true;
@@ -182,6 +183,7 @@ void Carver::Impl::AddPoint(const MapPoint& point, std::vector<Candidate>* candi
   rec = PointRecord();
   rec.id = point.id;
   rec.position = Point(p.x(), p.y(), p.z());
+  rec.mean_reprojection_error_px = point.mean_reprojection_error_px;
   rec.cameras = std::move(cams);
   rec.state = PointState::kPending;
   point_slots_[point.id] = slot;
@@ -194,6 +196,10 @@ void Carver::Impl::AddPoint(const MapPoint& point, std::vector<Candidate>* candi
 
 void Carver::Impl::FreePoint(std::uint32_t slot) {
   PointRecord& rec = points_[slot];
+  for (CameraId id : rec.released) {
+    const auto it = released_cameras_.find(id);
+    if (it != released_cameras_.end() && --it->second.points == 0) released_cameras_.erase(it);
+  }
   point_slots_.erase(rec.id);
   rec = PointRecord();
   free_points_.push_back(slot);
@@ -588,6 +594,9 @@ Carver::Carver(const CarverOptions& options, RetiredSurfaceSink* sink)
 Carver::~Carver() = default;
 CarverStats Carver::Update(const MapUpdate& update) { return impl_->Update(update); }
 void Carver::ExtractLiveMesh(TriangleMesh* mesh) const { impl_->ExtractLiveMesh(mesh); }
+MapUpdate Carver::LiveInput(std::uint64_t* without_rays) const {
+  return impl_->LiveInput(without_rays);
+}
 void Carver::ExtractFreeSpaceBoundary(TriangleMesh* mesh) const {
   impl_->ExtractFreeSpaceBoundary(mesh);
 }

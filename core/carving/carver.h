@@ -138,6 +138,23 @@ class Carver {
   // The live surface (not yet retired), oriented toward free space. Cost
   // proportional to the surface, not the triangulation.
   void ExtractLiveMesh(TriangleMesh* mesh) const;
+  // The input that is still live, as one update: every point that is
+  // inserted and not retired, or deferred, with the cameras of its rays,
+  // including rays deleted with cameras far behind (the carver keeps those
+  // cameras' poses while live points name them), and those cameras (ids
+  // ascending). A new Carver given it carves the same live region again from
+  // the same points and rays, so a restarted daemon goes on with the map
+  // instead of beginning a second surface on top of it (docs/DAEMON.md,
+  // "Resume rules"). Points without any ray are left out and counted in
+  // `without_rays`. O(live points + rays).
+  MapUpdate LiveInput(std::uint64_t* without_rays = nullptr) const;
+  // LiveInput() as the sequence of updates the front-end would have sent:
+  // one per camera in id order, with the points whose newest camera it is.
+  // Carving it update by update grows O in the order the first carver did;
+  // one update of everything grows it over the final triangulation, where
+  // the manifold test refuses cells the incremental order had carved
+  // (measured on a generated drive: matter left in the driven corridor).
+  static std::vector<MapUpdate> InCameraOrder(MapUpdate input);
   // Diagnostic (O(triangulation)): the boundary of every cell that is in O
   // or could join it by the vote rule, manifold or not: the surface O would
   // have without the manifold constraint.

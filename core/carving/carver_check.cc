@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <unordered_map>
 
 #include "core/carving/carver_impl_internal.h"
 
@@ -22,6 +23,20 @@ std::string Carver::Impl::CheckInvariants() const {
   CheckLockRule(&problems);
   CheckVertexCaches(&problems);
   CheckBoundaryList(boundary, &problems);
+  // Released cameras are kept exactly while live points name them.
+  std::unordered_map<CameraId, std::uint32_t> named;
+  for (const PointRecord& p : points_) {
+    if (p.state == PointState::kFree) continue;
+    for (CameraId id : p.released) ++named[id];
+  }
+  for (const auto& [id, kept] : released_cameras_) {
+    const auto it = named.find(id);
+    if (it == named.end() || it->second != kept.points) {
+      problems << "released camera " << id << " counts " << kept.points << " points, "
+               << (it == named.end() ? 0 : it->second) << " name it; ";
+    }
+  }
+  if (named.size() != released_cameras_.size()) problems << "a released camera is missing; ";
   return problems.str();
 }
 

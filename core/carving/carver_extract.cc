@@ -1,6 +1,7 @@
 // Surface output: live mesh from the incrementally kept boundary facets.
 #include <algorithm>
 #include <numeric>
+#include <unordered_map>
 
 #include "core/carving/carver_impl_internal.h"
 
@@ -178,6 +179,87 @@ void Carver::Impl::ExtractFreeSpaceBoundary(TriangleMesh* mesh) const {
     }
   }
   BuildMesh(triangles, mesh);
+}
+
+}  // namespace edgecarve
+
+namespace edgecarve {
+
+MapUpdate Carver::Impl::LiveInput(std::uint64_t* without_rays) const {
+  MapUpdate input;
+  for (const CameraRecord& cam : cameras_) {
+    if (!cam.alive) continue;
+    MapCamera out;
+    out.id = cam.id;
+    out.time_ns = cam.time_ns;
+    out.world_from_camera.linear() = cam.world_from_camera_rotation;
+    out.world_from_camera.translation() =
+        Eigen::Vector3d(cam.center.x(), cam.center.y(), cam.center.z());
+    input.cameras.push_back(out);
+  }
+  for (const auto& [id, kept] : released_cameras_) input.cameras.push_back(kept.camera);
+  std::sort(input.cameras.begin(), input.cameras.end(),
+            [](const MapCamera& a, const MapCamera& b) { return a.id < b.id; });
+  std::uint64_t lost = 0;
+  std::vector<Cell> around;
+  // Retired: every cell around it is (it may not be queued for removal yet).
+  auto retired = [&](const Vertex& v) {
+    if (v->info().doomed) return true;
+    if (!v->info().near_retired) return false;  // no retired cell around it
+    around.clear();
+    dt_.incident_cells(v, std::back_inserter(around));
+    return std::all_of(around.begin(), around.end(), [&](const Cell& c) {
+      return dt_.is_infinite(c) || (c->info().flags & carving_internal::kRetired) != 0;
+    });
+  };
+  for (const PointRecord& rec : points_) {
+    MapPoint out;
+    if (rec.state == carving_internal::PointState::kPending) {
+      out.seen_by = rec.cameras;
+    } else if (rec.state == carving_internal::PointState::kInserted) {
+      if (retired(rec.vertex)) continue;
+      for (std::uint32_t r : rec.rays) out.seen_by.push_back(cameras_[rays_[r].camera].id);
+      out.seen_by.insert(out.seen_by.end(), rec.released.begin(), rec.released.end());
+    } else {
+      continue;
+    }
+    if (out.seen_by.empty()) {
+      ++lost;
+      continue;
+    }
+    std::sort(out.seen_by.begin(), out.seen_by.end());
+    out.id = rec.id;
+    out.point_in_world = Eigen::Vector3d(rec.position.x(), rec.position.y(), rec.position.z());
+    out.mean_reprojection_error_px = rec.mean_reprojection_error_px;
+    input.points.push_back(std::move(out));
+  }
+  std::sort(input.points.begin(), input.points.end(),
+            [](const MapPoint& a, const MapPoint& b) { return a.id < b.id; });
+  if (without_rays != nullptr) *without_rays = lost;
+  return input;
+}
+
+std::vector<MapUpdate> Carver::InCameraOrder(MapUpdate input) {
+  std::sort(input.cameras.begin(), input.cameras.end(),
+            [](const MapCamera& a, const MapCamera& b) { return a.id < b.id; });
+  std::vector<MapUpdate> updates(input.cameras.size());
+  std::unordered_map<CameraId, std::size_t> index;
+  for (std::size_t k = 0; k < input.cameras.size(); ++k) {
+    index.emplace(input.cameras[k].id, k);
+    updates[k].cameras.push_back(input.cameras[k]);
+  }
+  for (MapPoint& point : input.points) {
+    std::size_t newest = 0;
+    bool known = false;
+    for (CameraId id : point.seen_by) {
+      const auto it = index.find(id);
+      if (it == index.end()) continue;
+      newest = known ? std::max(newest, it->second) : it->second;
+      known = true;
+    }
+    if (known) updates[newest].points.push_back(std::move(point));
+  }
+  return updates;
 }
 
 }  // namespace edgecarve

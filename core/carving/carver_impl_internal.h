@@ -72,6 +72,7 @@ inline std::uint64_t EntryStepCode(int entry, int exit) {
 
 struct CameraRecord {
   CameraId id = 0;
+  TimestampNs time_ns = 0;
   Point center{0.0, 0.0, 0.0};
   std::vector<std::uint64_t> rays;  // (ray slot << 32 | incarnation); stale entries skipped
   Eigen::Matrix3d world_from_camera_rotation = Eigen::Matrix3d::Identity();
@@ -85,6 +86,11 @@ enum class PointState : std::uint8_t { kFree, kPending, kInserted };
 struct PointRecord {
   PointId id = 0;
   Point position{0.0, 0.0, 0.0};
+  float mean_reprojection_error_px = 0.0F;  // as received (LiveInput)
+  // Cameras whose rays to it were deleted with them (far behind): LiveInput
+  // still lists them, so a carver that takes the live input over carves the
+  // space those rays had carved.
+  std::vector<CameraId> released;
   Vertex vertex;
   std::vector<CameraId> cameras;  // rays to create at insertion (ids: slots get reused)
   std::vector<std::uint32_t> rays;
@@ -171,6 +177,7 @@ class Carver::Impl {
 
   CarverStats Update(const MapUpdate& update);
   void ExtractLiveMesh(TriangleMesh* mesh) const;
+  MapUpdate LiveInput(std::uint64_t* without_rays) const;
   void ExtractFreeSpaceBoundary(TriangleMesh* mesh) const;
   std::uint64_t CountCamerasOutsideO();
   void RetireAll();
@@ -392,6 +399,13 @@ class Carver::Impl {
   void InvalidateCellCounts(const std::vector<Cell>& doomed_cells);
 
   std::vector<CameraRecord> cameras_;
+  // Deleted cameras that live points still name in PointRecord::released,
+  // with the number of such points (LiveInput).
+  struct ReleasedCamera {
+    MapCamera camera;
+    std::uint32_t points = 0;
+  };
+  std::unordered_map<CameraId, ReleasedCamera> released_cameras_;
   std::vector<std::uint32_t> free_cameras_;
   std::unordered_map<CameraId, std::uint32_t> camera_slots_;
   std::vector<PointRecord> points_;

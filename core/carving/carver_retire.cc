@@ -101,12 +101,26 @@ void Carver::Impl::DeleteFarCameras(bool everything) {
     if (!cam.alive) continue;
     const Eigen::Vector3d c(cam.center.x(), cam.center.y(), cam.center.z());
     if (!everything && (c - newest_camera_).squaredNorm() <= d2max) continue;
+    std::uint32_t released = 0;
     for (std::uint64_t entry : cam.rays) {
       if (!CameraEntryLive(entry)) continue;
       const auto r = static_cast<std::uint32_t>(entry >> 32);
-      auto& list = points_[rays_[r].point].rays;
-      list.erase(std::remove(list.begin(), list.end(), r), list.end());
+      PointRecord& point = points_[rays_[r].point];
+      point.rays.erase(std::remove(point.rays.begin(), point.rays.end(), r), point.rays.end());
       DeleteRay(r);
+      if (!everything) {
+        point.released.push_back(cam.id);
+        ++released;
+      }
+    }
+    if (released > 0) {
+      ReleasedCamera& kept = released_cameras_[cam.id];
+      kept.camera.id = cam.id;
+      kept.camera.time_ns = cam.time_ns;
+      kept.camera.world_from_camera.linear() = cam.world_from_camera_rotation;
+      kept.camera.world_from_camera.translation() =
+          Eigen::Vector3d(cam.center.x(), cam.center.y(), cam.center.z());
+      kept.points += released;
     }
     camera_slots_.erase(cam.id);
     cam = CameraRecord();

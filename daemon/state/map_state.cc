@@ -174,6 +174,10 @@ StateDirectory LoadStateDirectory(const fs::path& dir) {
       }
     } else if (type == "run") {
       map.runs.push_back(run);
+      const auto carries = r.find("carries");
+      if (carries != r.end() && carries->is_object()) {
+        map.carries[run] = CarriedLive{U64(*carries, "run"), U64(*carries, "sequence")};
+      }
       state.next_run = std::max(state.next_run, run + 1);
     } else if (type == "piece") {
       FrozenPiece piece;
@@ -208,6 +212,7 @@ StateDirectory LoadStateDirectory(const fs::path& dir) {
       live.file = Str(r, "file");
       live.triangles = U64(r, "triangles");
       live.next_chunk = U64(r, "next_chunk");
+      live.input = Str(r, "input");
       live.journal_index = journal_index;
       map.last_live[run] = live;
       state.next_sequence = std::max(state.next_sequence, live.sequence + 1);
@@ -215,6 +220,17 @@ StateDirectory LoadStateDirectory(const fs::path& dir) {
   }
   for (const auto& [key, pieces] : open_chunks) {
     if (!state.maps.empty()) state.maps.back().incomplete_pieces += pieces.size();
+  }
+  for (MapState& map : state.maps) {
+    for (const auto& [run, from] : map.carries) {
+      const auto own = map.last_live.find(run);
+      const auto earlier = map.last_live.find(from.run);
+      if (own != map.last_live.end() && earlier != map.last_live.end() &&
+          earlier->second.sequence == from.sequence &&
+          own->second.journal_index > earlier->second.journal_index) {
+        map.carried_runs.insert(from.run);
+      }
+    }
   }
   return state;
 }
@@ -240,9 +256,11 @@ nlohmann::json MapRecord(const MapInfo& map) {
 }
 
 nlohmann::json RunRecord(std::uint64_t map, std::uint64_t run, const std::string& source,
-                         bool resumed) {
-  return {{"type", "run"},    {"map", map},         {"run", run},
-          {"source", source}, {"resumed", resumed}, {"realtime_ns", RealtimeNowNs()}};
+                         bool resumed, const std::optional<CarriedLive>& carries) {
+  nlohmann::json r = {{"type", "run"},    {"map", map},         {"run", run},
+                      {"source", source}, {"resumed", resumed}, {"realtime_ns", RealtimeNowNs()}};
+  if (carries) r["carries"] = {{"run", carries->run}, {"sequence", carries->sequence}};
+  return r;
 }
 
 nlohmann::json OriginRecord(std::uint64_t map, const GeoOrigin& origin) {
@@ -252,13 +270,15 @@ nlohmann::json OriginRecord(std::uint64_t map, const GeoOrigin& origin) {
 }
 
 nlohmann::json LiveSnapshotRecord(std::uint64_t map, const LiveRecord& live) {
-  return {{"type", "live"},
-          {"map", map},
-          {"run", live.run},
-          {"sequence", live.sequence},
-          {"file", live.file},
-          {"triangles", live.triangles},
-          {"next_chunk", live.next_chunk}};
+  nlohmann::json r = {{"type", "live"},
+                      {"map", map},
+                      {"run", live.run},
+                      {"sequence", live.sequence},
+                      {"file", live.file},
+                      {"triangles", live.triangles},
+                      {"next_chunk", live.next_chunk}};
+  if (!live.input.empty()) r["input"] = live.input;
+  return r;
 }
 
 std::vector<nlohmann::json> WriteChunkPieces(const fs::path& dir, const MapInfo& map,
@@ -340,9 +360,53 @@ bool RetiredAfter(const FrozenPiece& piece, std::uint64_t run, const LiveRecord&
 
 }  // namespace
 
+bool FrozenAfter(const FrozenPiece& piece, const LiveRecord& live) {
+  return RetiredAfter(piece, live.run, live) || piece.journal_index > live.journal_index;
+}
+
+std::string StoredPointKey(const Eigen::Vector3d& point) { return VertexKey(point); }
+
+std::unordered_set<std::string> FrozenTrianglesAmong(const fs::path& dir, const MapState& map,
+                                                     const std::vector<Eigen::Vector3d>& points) {
+  std::unordered_set<std::string> corners;
+  std::set<TileKey> tiles;
+  for (const auto& p : points) {
+    corners.insert(VertexKey(p));
+    const TileKey t = TileOf(p, map.info);
+    // A triangle's tile is its centroid's, which may be a neighbour's.
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) tiles.insert(TileKey{t.x + dx, t.y + dy});
+    }
+  }
+  std::unordered_set<std::string> seam;
+  for (const FrozenPiece& piece : map.pieces) {
+    if (tiles.count(piece.tile) == 0) continue;
+    const TriangleMesh part = ReadPlyFile(dir / piece.file);
+    for (const auto& t : part.triangles) {
+      if (corners.count(VertexKey(part.vertices[t[0]])) > 0 &&
+          corners.count(VertexKey(part.vertices[t[1]])) > 0 &&
+          corners.count(VertexKey(part.vertices[t[2]])) > 0) {
+        seam.insert(TriangleKey(part, t));
+      }
+    }
+  }
+  return seam;
+}
+
+TriangleMesh WithoutTriangles(const TriangleMesh& mesh,
+                              const std::unordered_set<std::string>& keys) {
+  if (keys.empty()) return mesh;
+  return KeptTriangles(mesh, [&](const std::array<std::uint32_t, 3>& t) {
+    return keys.count(TriangleKey(mesh, t)) == 0;
+  });
+}
+
 TriangleMesh UnfrozenLiveSurface(const fs::path& dir, const MapState& map, std::uint64_t run) {
   const auto live = map.last_live.find(run);
-  if (live == map.last_live.end() || map.frozen_runs.count(run) > 0) return {};
+  if (live == map.last_live.end() || map.frozen_runs.count(run) > 0 ||
+      map.carried_runs.count(run) > 0) {
+    return {};
+  }
   std::unordered_set<std::string> newer;
   for (const FrozenPiece& piece : map.pieces) {
     if (!RetiredAfter(piece, run, live->second)) continue;

@@ -9,8 +9,10 @@
 // chunk inside one tile, "tiles/<X>_<Y>/m<map>-r<run>-c<chunk>.ply", a binary
 // PLY whose header carries the origin, frame, tile index and tile size. A
 // chunk counts only once its "chunk" record follows all its "piece" records.
-// Chunk 0 of a run holds the live surface of earlier runs of the map that
-// was never retired (their last live snapshot), frozen when the run starts.
+// A run normally goes on from the previous run's last live snapshot, whose
+// back-end input the snapshot keeps ("carries" in its run record); live
+// surface of earlier runs that could not be carried on (no input kept) is
+// frozen when the run starts, as its first chunk(s).
 // Functions here throw InputError (path + reason) on I/O failures.
 #pragma once
 
@@ -23,6 +25,7 @@
 #include <ostream>
 #include <set>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "core/common/geo.h"
@@ -70,7 +73,16 @@ struct LiveRecord {
   // view and so are not in it; a chunk at or above it is newer than the
   // snapshot (0: not recorded, then the journal order decides).
   std::uint64_t next_chunk = 0;
+  // The back-end input that carves it (core/carving/map_export.h format),
+  // relative to the state directory; empty when not kept.
+  std::string input;
   std::uint64_t journal_index = 0;  // position of its record in the journal
+};
+
+// A run that went on from an earlier run's live snapshot (MapStorage::Open).
+struct CarriedLive {
+  std::uint64_t run = 0;
+  std::uint64_t sequence = 0;
 };
 
 struct MapState {
@@ -79,7 +91,11 @@ struct MapState {
   std::vector<FrozenPiece> pieces;                // of complete chunks, in journal order
   std::map<std::uint64_t, LiveRecord> last_live;  // newest live snapshot of each run
   std::set<std::uint64_t> frozen_runs;            // runs whose live surface is in a chunk 0
-  std::uint64_t incomplete_pieces = 0;            // pieces without their chunk record
+  std::map<std::uint64_t, CarriedLive> carries;   // run -> the live snapshot it went on from
+  // Runs whose last live surface a later run carried on and has since
+  // snapshotted: that run's snapshots hold it, so it counts once, there.
+  std::set<std::uint64_t> carried_runs;
+  std::uint64_t incomplete_pieces = 0;  // pieces without their chunk record
 };
 
 struct StateDirectory {
@@ -96,7 +112,7 @@ const MapState* FindMap(const StateDirectory& state, std::uint64_t map);
 
 nlohmann::json MapRecord(const MapInfo& map);
 nlohmann::json RunRecord(std::uint64_t map, std::uint64_t run, const std::string& source,
-                         bool resumed);
+                         bool resumed, const std::optional<CarriedLive>& carries = std::nullopt);
 nlohmann::json LiveSnapshotRecord(std::uint64_t map, const LiveRecord& live);
 // The anchor of a map created without one, once known (the first fix).
 nlohmann::json OriginRecord(std::uint64_t map, const GeoOrigin& origin);
@@ -117,7 +133,28 @@ std::vector<nlohmann::json> WriteChunkPieces(const std::filesystem::path& dir, c
 TriangleMesh WithoutFrozenTriangles(const std::filesystem::path& dir, const MapState& map,
                                     const TriangleMesh& mesh);
 
-// The live surface of `run` that no later run has frozen yet, empty when
+// Whether `piece` became frozen surface after the snapshot `live`: its run
+// retired it after that snapshot's view, or a chunk record after the
+// snapshot's completed it (a later run).
+bool FrozenAfter(const FrozenPiece& piece, const LiveRecord& live);
+
+// The position as every file of the map stores it (binary PLY float), as
+// bytes: equal keys are the same stored point.
+std::string StoredPointKey(const Eigen::Vector3d& point);
+
+// Keys of the triangles that frozen pieces of `map` hold with all three
+// corners among `points` (at stored precision): the seam between frozen
+// surface and the live surface a run carries on, which that run's back-end
+// could carve and retire a second time. Reads the pieces of the tiles the
+// points lie in and of their neighbours.
+std::unordered_set<std::string> FrozenTrianglesAmong(const std::filesystem::path& dir,
+                                                     const MapState& map,
+                                                     const std::vector<Eigen::Vector3d>& points);
+// `mesh` without the triangles whose keys are in `keys` (as above).
+TriangleMesh WithoutTriangles(const TriangleMesh& mesh,
+                              const std::unordered_set<std::string>& keys);
+
+// The live surface of `run` that no later run has frozen or carried on, empty when
 // there is none: its last live snapshot minus what frozen pieces hold, and
 // minus every triangle that shares a vertex with a chunk the run retired
 // after that snapshot. A kill between a chunk and the next snapshot leaves

@@ -36,10 +36,10 @@ Querying the socket of the service needs membership of the group
 
 *mesh* *-o* _FILE_ [*--center* _X,Y,Z_ *--radius* _R_]
 	Write the live map as binary little-endian PLY to _FILE_ (*-* for
-	standard output) and a summary to standard error. With *--center* and
+	standard output) and a summary to standard error: the whole map,
+	streamed by the daemon whatever its size. With *--center* and
 	*--radius*, only the triangles within _R_ metres of that point of the
-	world frame: maps larger than the daemon's *server.max_mesh_bytes* are
-	fetched this way.
+	world frame (a part must fit the daemon's *server.max_mesh_bytes*).
 
 *changes* [*--since* _VERSION_]
 	What changed in the map since map version _VERSION_ (default 0, the

@@ -221,7 +221,7 @@ TEST_F(ServerTest, MeshReplyCarriesAParsableManifoldPly) {
   EXPECT_EQ(Ask(client, "?STATUS;")["class"], "STATUS");  // framing intact after binary
 }
 
-TEST_F(ServerTest, MeshLargerThanTheCapIsRefusedButACropIsServed) {
+TEST_F(ServerTest, TheWholeMapIsStreamedWhateverItsSizeAPartMustFitTheCap) {
   TriangleMesh big;
   for (int i = 0; i < 200; ++i) {
     const TriangleMesh t = Tetrahedron({10.0 * i, 0, 0});
@@ -237,7 +237,15 @@ TEST_F(ServerTest, MeshLargerThanTheCapIsRefusedButACropIsServed) {
   StartServer(options);
   QueryClient client;
   client.Connect(Path(), kTimeout);
-  const auto refused = Ask(client, "?MESH;");
+  // The whole map is streamed, larger than max_mesh_bytes or not.
+  const auto whole = Ask(client, "?MESH;");
+  ASSERT_EQ(whole["class"], "MESH");
+  EXPECT_GT(whole["bytes"].get<std::size_t>(), 4096U);
+  const std::string all = client.ReadBytes(whole["bytes"].get<std::size_t>(), kTimeout);
+  std::istringstream whole_in(all);
+  EXPECT_EQ(ReadPly(whole_in, "whole").triangles.size(), 800U);
+  // A part is built at once and must fit.
+  const auto refused = Ask(client, "?MESH={\"center\":[1000,0,0],\"radius\":1000};");
   EXPECT_EQ(refused["class"], "ERROR");
   EXPECT_NE(refused["message"].get<std::string>().find("max_mesh_bytes"), std::string::npos);
   const auto part = Ask(client, "?MESH={\"center\":[100,0,0],\"radius\":12};");

@@ -220,6 +220,115 @@ TEST(ResumeTest, AChunkRetiredBeforeTheSnapshotKeepsTheSurfaceBesideIt) {
   EXPECT_EQ(topology.components, 1U);
 }
 
+// `live` with the back-end input that carves it: a point at each vertex,
+// seen by one camera, plus `extra` points.
+std::shared_ptr<const MapView> CarriedView(const TriangleMesh& live, std::uint64_t version,
+                                           const std::vector<Eigen::Vector3d>& extra = {}) {
+  auto view = std::make_shared<MapView>(*LiveView(live, version));
+  auto input = std::make_shared<MapUpdate>();
+  MapCamera camera;
+  camera.id = 7;
+  camera.world_from_camera.translation() = Eigen::Vector3d(0, -5, 1);
+  input->cameras.push_back(camera);
+  std::vector<Eigen::Vector3d> points = live.vertices;
+  points.insert(points.end(), extra.begin(), extra.end());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    MapPoint p;
+    p.id = 100 + i;
+    p.point_in_world = points[i];
+    p.seen_by = {7};
+    input->points.push_back(p);
+  }
+  view->live_input = input;
+  return view;
+}
+
+// Run 1 stores a chunk, a live snapshot with its back-end input, and a
+// chunk retired after it, then dies. Run 2 goes on from that snapshot: it
+// gets its input without the points frozen since, freezes nothing, and
+// leaves out the frozen triangles its back-end would retire again. Until
+// run 2 has a snapshot of its own, run 1's stays in the map; after, it is
+// run 2's surface that counts.
+TEST(ResumeTest, ARestartGoesOnFromTheLastLiveSnapshotInsteadOfFreezingIt) {
+  testing::TempDir dir;
+  SnapshotOptions options;
+  options.period_s = 0;
+  const TriangleMesh frozen_before = Tetrahedron({250, 0, 0});
+  {
+    auto storage = Open(dir.path(), false);
+    ChunkStore chunks(storage.get());
+    chunks.Append(frozen_before);
+    EXPECT_EQ(chunks.WritePending(), 1);
+    // The live region reaches the frozen tetrahedron's corners (its seam).
+    std::shared_ptr<const MapView> view =
+        CarriedView(Two({0, 0, 0}, {30, 0, 0}), 1, frozen_before.vertices);
+    SnapshotWriter writer(dir.path(), options, &chunks, [&] { return view; });
+    ASSERT_TRUE(writer.WriteNow().has_value());
+    EXPECT_TRUE(fs::exists(dir / "mesh-000001.input"));
+    chunks.Append(Tetrahedron({30, 0, 0}));  // retired after the snapshot
+    EXPECT_EQ(chunks.WritePending(), 1);
+  }
+  for (int attempt = 0; attempt < 2; ++attempt) {  // the first dies before its snapshot
+    auto storage = Open(dir.path(), true);
+    ASSERT_TRUE(storage->Carries().has_value()) << "attempt " << attempt;
+    EXPECT_EQ(storage->Carries()->run, 1U);
+    EXPECT_EQ(storage->Carries()->sequence, 1U);
+    EXPECT_EQ(storage->FirstChunk(), 1U) << "nothing frozen";
+    EXPECT_EQ(storage->DiskStatus()["carries"]["run"], 1U);
+    std::optional<MapUpdate> input = storage->TakeCarriedInput();
+    ASSERT_TRUE(input.has_value());
+    // The tetrahedron at x = 30 is frozen since the snapshot: its points go.
+    EXPECT_EQ(input->points.size(), 8U);
+    EXPECT_EQ(input->cameras.size(), 1U);
+    EXPECT_EQ(storage->CarriedSeam().size(), 4U);
+    ChunkStore chunks(storage.get());
+    chunks.Append(frozen_before);  // retired again by the carried-on back-end
+    EXPECT_EQ(chunks.Chunks().back()->triangles, 0U);
+    ExportSummary summary;
+    EXPECT_EQ(Export(dir.path(), 0, std::nullopt, &summary).triangles.size(), 12U);
+    EXPECT_EQ(summary.live_snapshots, 1U) << "run 1's snapshot holds the live surface still";
+  }
+  {
+    auto storage = Open(dir.path(), true);
+    ASSERT_TRUE(storage->Carries().has_value());
+    EXPECT_EQ(storage->Run(), 4U);
+    ChunkStore chunks(storage.get());
+    std::shared_ptr<const MapView> view = CarriedView(Tetrahedron(), 1);
+    SnapshotWriter writer(dir.path(), options, &chunks, [&] { return view; });
+    ASSERT_TRUE(writer.WriteNow().has_value());
+  }
+  const StateDirectory state = LoadStateDirectory(dir.path());
+  EXPECT_EQ(state.maps[0].carried_runs, (std::set<std::uint64_t>{1}));
+  ExportSummary summary;
+  const TriangleMesh exported = Export(dir.path(), 0, std::nullopt, &summary);
+  EXPECT_EQ(exported.triangles.size(), 12U) << "two chunks and run 4's live surface";
+  EXPECT_EQ(summary.live_snapshots, 1U);
+  EXPECT_EQ(Export(dir.path(), 0, 1).triangles.size(), 8U) << "run 1: its chunks only";
+  EXPECT_EQ(Export(dir.path(), 0, 4).triangles.size(), 4U);
+  auto next = Open(dir.path(), true);
+  ASSERT_TRUE(next->Carries().has_value());
+  EXPECT_EQ(next->Carries()->run, 4U);
+}
+
+TEST(ResumeTest, AnInputThatCannotBeReadIsFrozenInstead) {
+  testing::TempDir dir;
+  {
+    auto storage = Open(dir.path(), false);
+    ChunkStore chunks(storage.get());
+    std::shared_ptr<const MapView> view = CarriedView(Tetrahedron(), 1);
+    SnapshotOptions options;
+    options.period_s = 0;
+    SnapshotWriter writer(dir.path(), options, &chunks, [&] { return view; });
+    ASSERT_TRUE(writer.WriteNow().has_value());
+  }
+  std::ofstream(dir / "mesh-000001.input", std::ios::trunc) << "edgecarve-map-input 1\npoint x\n";
+  auto storage = Open(dir.path(), true);
+  EXPECT_FALSE(storage->Carries().has_value());
+  EXPECT_FALSE(storage->TakeCarriedInput().has_value());
+  EXPECT_EQ(storage->FirstChunk(), 2U) << "run 1's live surface frozen as chunk 1";
+  EXPECT_EQ(storage->FrozenTriangles(), 4U);
+}
+
 TEST(ResumeTest, ANewMapLeavesTheOldOneOnDiskAndRotationSparesEarlierRuns) {
   testing::TempDir dir;
   SnapshotOptions options;

@@ -56,3 +56,11 @@ if(TARGET edgecarve-foxglove)
     EDGECARVE_FOXGLOVE_NODE_DIR="${PROJECT_BINARY_DIR}/foxglove-node")
   add_dependencies(test_integration_foxglove edgecarved edgecarvectl edgecarve-sim edgecarve-foxglove)
 endif()
+
+# A stop and a --resume start where the vehicle stood: the map goes on from
+# the live surface (docs/DAEMON.md, "Resume rules").
+edgecarve_add_test(NAME integration/restart SRCS restart_test.cc
+  LINK edgecarve_integration_support edgecarve_mesh edgecarve_state edgecarve_replay edgecarve_eval
+       CGAL::CGAL
+  LABELS integration TIMEOUT 600)
+add_dependencies(test_integration_restart edgecarved edgecarvectl edgecarve-sim)

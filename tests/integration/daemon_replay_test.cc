@@ -127,11 +127,15 @@ TEST_F(DaemonReplayTest, QueriesDuringTheRunSnapshotsAndSigterm) {
   // The final map is a 2-manifold.
   ParseManifold(testing::ReadFile(latest));
   int snapshots = 0;
+  int inputs = 0;  // the back-end input kept beside each snapshot, rotated with it
   for (const auto& entry : fs::directory_iterator(dir_ / "state")) {
-    if (entry.path().filename().string().rfind("mesh-", 0) == 0) ++snapshots;
+    if (entry.path().filename().string().rfind("mesh-", 0) != 0) continue;
+    ++(entry.path().extension() == ".input" ? inputs : snapshots);
   }
   EXPECT_LE(snapshots, 3);  // keep: 3
   EXPECT_GE(snapshots, 2);
+  EXPECT_LE(inputs, snapshots);
+  EXPECT_GE(inputs, 1);
   EXPECT_FALSE(fs::exists(Socket()));  // removed on exit
   EXPECT_NE(daemon.Log().find("summary: frames"), std::string::npos);
 }

@@ -9,7 +9,7 @@ edgecarve_add_test(NAME reliability/socket_abuse SRCS socket_abuse_test.cc
 edgecarve_add_test(NAME reliability/security SRCS security_test.cc
   LINK ${reliability_links} LABELS "reliability;integration" TIMEOUT 900)
 edgecarve_add_test(NAME reliability/durable_map SRCS durable_map_test.cc
-  LINK ${reliability_links} edgecarve_state LABELS "reliability;integration" TIMEOUT 900)
+  LINK ${reliability_links} edgecarve_state CGAL::CGAL LABELS "reliability;integration" TIMEOUT 900)
 foreach(t fault_injection socket_abuse security durable_map)
   add_dependencies(test_reliability_${t} edgecarved edgecarvectl edgecarve-sim)
 endforeach()
@@ -23,7 +23,7 @@ set_target_properties(powercut_shim PROPERTIES C_STANDARD 11)
 edgecarve_add_executable(NAME edgecarve-test-state-writer SRCS state_writer_main.cc
   LINK edgecarve_daemon)
 edgecarve_add_test(NAME reliability/power_cut SRCS power_cut_test.cc
-  LINK ${reliability_links} edgecarve_state LABELS "reliability" TIMEOUT 600)
+  LINK ${reliability_links} edgecarve_state edgecarve_carving LABELS "reliability" TIMEOUT 600)
 target_compile_definitions(test_reliability_power_cut PRIVATE
   POWERCUT_SHIM_PATH="$<TARGET_FILE:powercut_shim>"
   STATE_WRITER_PATH="$<TARGET_FILE:edgecarve-test-state-writer>")

@@ -19,6 +19,7 @@
 #include <unordered_set>
 
 #include "daemon/state/map_state.h"
+#include "tests/common/surface_overlap.h"
 #include "tests/reliability/reliability_support.h"
 
 namespace edgecarve {
@@ -30,21 +31,12 @@ using reliability::Number;
 using reliability::Query;
 using testing::BuiltProgram;
 using testing::ChildProcess;
+using testing::SurfaceArea;
 namespace fs = std::filesystem;
 
 int FromEnv(const char* name, int fallback) {
   const char* value = std::getenv(name);
   return value != nullptr && std::atoi(value) > 0 ? std::atoi(value) : fallback;
-}
-
-double Area(const TriangleMesh& mesh) {
-  double area = 0.0;
-  for (const auto& t : mesh.triangles) {
-    area += 0.5 * (mesh.vertices[t[1]] - mesh.vertices[t[0]])
-                      .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]])
-                      .norm();
-  }
-  return area;
 }
 
 // Triangles whose three (float) vertex positions occur more than once.
@@ -222,7 +214,7 @@ TEST_F(DurableMapTest, SigkillsAndRestartsKeepEveryWrittenChunkInOneFrame) {
     // since then, up to snapshots.period_s more).
     std::error_code error;
     if (fs::exists(state / "latest.ply", error)) {
-      live_area_at_kills += Area(ReadPlyFile(state / "latest.ply"));
+      live_area_at_kills += SurfaceArea(ReadPlyFile(state / "latest.ply"));
     }
   }
   EXPECT_GE(landed, kills * 3 / 4) << "most kills must land while mapping";
@@ -249,8 +241,13 @@ TEST_F(DurableMapTest, SigkillsAndRestartsKeepEveryWrittenChunkInOneFrame) {
   // snapshot (frozen by the next run) included: where a kill left that
   // snapshot older than a chunk, the newer chunk wins (docs/DAEMON.md,
   // "Resume rules").
+  // Each run goes on from the previous one's live surface, so it builds
+  // next to the earlier runs' surface, not over it: the area of each run's
+  // part within 0.25 m of the earlier runs' parts, not the same triangles.
   std::uint64_t bad_edges = 0;
   std::uint64_t part_edges = 0;
+  double built_again = 0.0;
+  TriangleMesh earlier;
   for (std::uint64_t run : map.runs) {
     const TriangleMesh part =
         ExportWithCtl(state, dir_ / "run.ply", "--run " + std::to_string(run), &output);
@@ -258,27 +255,35 @@ TEST_F(DurableMapTest, SigkillsAndRestartsKeepEveryWrittenChunkInOneFrame) {
     bad_edges += t.non_manifold_edges + t.inconsistent_edges;
     part_edges += t.edges;
     EXPECT_EQ(t.invalid_indices, 0U);
+    built_again += testing::AreaBuiltAgain(part, earlier, 0.25);
+    const auto base = static_cast<std::uint32_t>(earlier.vertices.size());
+    earlier.vertices.insert(earlier.vertices.end(), part.vertices.begin(), part.vertices.end());
+    for (const auto& tri : part.triangles) {
+      earlier.triangles.push_back({tri[0] + base, tri[1] + base, tri[2] + base});
+    }
   }
   EXPECT_EQ(bad_edges, 0U) << "non-manifold or inconsistent edges within the runs' parts";
 
-  const double whole_area = Area(whole), killed_area = Area(killed);
+  const double whole_area = SurfaceArea(whole), killed_area = SurfaceArea(killed);
   const double lost = whole_area - killed_area;
   // The drive the daemon never saw while it was down (restart + start-up,
   // times the time scale), as a share of the map.
   const double missed_share = std::min(1.0, NanosToSeconds(down_ns) / NanosToSeconds(drive_ns));
-  std::fprintf(stderr,
-               "durable: %d frames, %d kills landed, %zu runs; uninterrupted %zu triangles "
-               "%.0f m2; killed %zu triangles %.0f m2 (%zu from %zu pieces); lost %.0f m2 "
-               "(%.1f %%), live at the kills %.0f m2; down %.1f s of %.1f s (%.1f %% of the "
-               "drive unseen); bad edges %llu of %llu\n",
-               frames_, landed, map.runs.size(), whole.triangles.size(), whole_area,
-               killed.triangles.size(), killed_area, static_cast<std::size_t>(piece_triangles),
-               map.pieces.size(), lost, 100.0 * lost / whole_area, live_area_at_kills,
-               NanosToSeconds(down_ns), NanosToSeconds(drive_ns), 100.0 * missed_share,
-               static_cast<unsigned long long>(bad_edges),
-               static_cast<unsigned long long>(part_edges));
+  std::fprintf(
+      stderr,
+      "durable: %d frames, %d kills landed, %zu runs; uninterrupted %zu triangles "
+      "%.0f m2; killed %zu triangles %.0f m2 (%zu from %zu pieces); lost %.0f m2 "
+      "(%.1f %%), live at the kills %.0f m2; down %.1f s of %.1f s (%.1f %% of the "
+      "drive unseen); bad edges %llu of %llu; built again over earlier runs %.0f m2 "
+      "(%.2f %%)\n",
+      frames_, landed, map.runs.size(), whole.triangles.size(), whole_area, killed.triangles.size(),
+      killed_area, static_cast<std::size_t>(piece_triangles), map.pieces.size(), lost,
+      100.0 * lost / whole_area, live_area_at_kills, NanosToSeconds(down_ns),
+      NanosToSeconds(drive_ns), 100.0 * missed_share, static_cast<unsigned long long>(bad_edges),
+      static_cast<unsigned long long>(part_edges), built_again, 100.0 * built_again / whole_area);
   ::testing::Test::RecordProperty("lost_m2", static_cast<int>(lost));
   ::testing::Test::RecordProperty("live_at_kills_m2", static_cast<int>(live_area_at_kills));
+  ::testing::Test::RecordProperty("built_again_m2", static_cast<int>(built_again));
   // Lost: what was live at the kills (since their last live snapshot, at
   // most what latest.ply held then) and the drive unseen while down.
   EXPECT_LE(lost, live_area_at_kills + missed_share * whole_area);

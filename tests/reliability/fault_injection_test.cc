@@ -274,7 +274,7 @@ TEST_F(FaultInjectionTest, SigkillDuringSnapshotWritesNeverBreaksTheLatestSnapsh
     if (!fs::exists(State())) continue;  // killed before the state directory existed
     for (const auto& entry : fs::directory_iterator(State())) {
       const std::string name = entry.path().filename().string();
-      if (name.rfind("mesh-", 0) != 0) continue;
+      if (name.rfind("mesh-", 0) != 0 || entry.path().extension() != ".ply") continue;
       ASSERT_TRUE(IsSoundMesh(CheckPly(testing::ReadFile(entry.path())))) << name << " kill " << k;
     }
   }

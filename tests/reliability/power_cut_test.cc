@@ -7,9 +7,11 @@
 // everything the writer had reported durable, export, and take the next run.
 #include <signal.h>
 
+#include <fstream>
 #include <set>
 #include <sstream>
 
+#include "core/carving/map_export.h"
 #include "daemon/state/map_state.h"
 #include "tests/reliability/reliability_support.h"
 
@@ -86,7 +88,13 @@ std::string CheckState(const fs::path& state, const Durable& reported) {
         }
       }
     }
-    for (const auto& [run, live] : map->last_live) ReadPlyFile(state / live.file);
+    for (const auto& [run, live] : map->last_live) {
+      ReadPlyFile(state / live.file);
+      if (live.input.empty()) continue;
+      // What a restart goes on from is durable with its record.
+      std::ifstream in(state / live.input);
+      if (!in || ReadMapInput(in, live.input).empty()) return live.input + ": unreadable";
+    }
     std::ostringstream out;
     ExportMap(state, 0, std::nullopt, out);
   } catch (const std::exception& e) {

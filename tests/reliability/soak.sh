@@ -193,7 +193,7 @@ def check_ply(path):
     return nv, nf
 
 state = os.path.join(run, "state")
-names = sorted(n for n in os.listdir(state) if n.startswith("mesh-") or n == "latest.ply")
+names = sorted(n for n in os.listdir(state) if (n.startswith("mesh-") and n.endswith(".ply")) or n == "latest.ply")
 ok = True
 for n in names:
     try:

@@ -1,11 +1,13 @@
 // A small writer of the state directory for the power-cut test: one run of
 // the daemon's own write path (MapStorage, ChunkStore, SnapshotWriter) that
-// resumes the directory's map, stores chunks in several tiles and writes
-// live snapshots, and prints "durable chunk RUN CHUNK" / "durable live RUN
+// resumes the directory's map (going on from its newest live snapshot),
+// stores chunks in several tiles and writes live snapshots with their
+// back-end input, and prints "durable chunk RUN CHUNK" / "durable live RUN
 // SEQUENCE" as soon as each call that made it durable has returned.
 //   edgecarve-test-state-writer STATE_DIR
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "core/common/error.h"
 #include "daemon/chunk_store.h"
@@ -38,6 +40,10 @@ int main(int argc, char** argv) {
     auto storage = MapStorage::Open(argv[1], options, wanted, /*resume=*/true,
                                     /*adopt_origin=*/false, "powercut");
     const std::uint64_t run = storage->Run();
+    if (storage->Carries()) {
+      const std::optional<MapUpdate> input = storage->TakeCarriedInput();
+      if (!input || input->points.empty()) throw InputError(argv[1], "carried-on input empty");
+    }
     ChunkStore chunks(storage.get());
     std::shared_ptr<const MapView> view;
     SnapshotOptions snapshot_options;
@@ -61,6 +67,16 @@ int main(int argc, char** argv) {
       live->live = std::make_shared<const TriangleMesh>(Tetrahedron({x + 50.0, 0, 0}));
       live->origin = wanted.origin;
       live->version = static_cast<std::uint64_t>(step + 1);
+      auto input = std::make_shared<MapUpdate>();  // what carves it, for a restart
+      input->cameras.emplace_back();
+      for (const auto& v : live->live->vertices) {
+        MapPoint p;
+        p.id = input->points.size();
+        p.point_in_world = v;
+        p.seen_by = {0};
+        input->points.push_back(p);
+      }
+      live->live_input = input;
       view = live;
       const auto event = writer.WriteNow();
       if (!event) throw InputError(argv[1], "snapshot not written");

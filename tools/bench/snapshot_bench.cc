@@ -1,6 +1,7 @@
 // Cost of a daemon snapshot along a long synthetic drive: the live-part
-// snapshot the daemon writes (SnapshotWriter, with the frozen surface stored
-// in tiles by the ChunkStore) against a whole-map file written the same way
+// snapshot the daemon writes (SnapshotWriter: the live mesh and the back-end
+// input that carves it, with the frozen surface stored in tiles by the
+// ChunkStore) against a whole-map file written the same way
 // (what a snapshot cost before: every chunk rewritten). One line per report
 // distance; numbers recorded in docs/RELIABILITY.md.
 //
@@ -100,6 +101,7 @@ int main(int argc, char** argv) {
       carver.ExtractLiveMesh(live.get());
       auto v = std::make_shared<edgecarve::MapView>();
       v->live = live;
+      v->live_input = std::make_shared<const edgecarve::MapUpdate>(carver.LiveInput());
       v->retired = chunks.Chunks();
       v->origin = wanted.origin;
       v->version = static_cast<std::uint64_t>(k + 1);

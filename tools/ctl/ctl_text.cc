@@ -34,11 +34,12 @@ const std::vector<CommandHelp> kCommands = {
     {"mesh", "write the current map (or a part of it) as binary PLY",
      "edgecarvectl [--socket PATH] [--json] mesh -o FILE [--center X,Y,Z --radius R]",
      "Writes the live mesh as binary little-endian PLY to FILE ('-' = standard\n"
-     "output) and a summary line to standard error (--json: the MESH header).\n"
+     "output) and a summary line to standard error (--json: the MESH header):\n"
+     "the whole map, streamed whatever its size.\n"
      "  -o FILE           where to write it (required)\n"
      "  --center X,Y,Z    with --radius: only triangles within R metres of this\n"
-     "  --radius R        point of the world frame (needed for maps larger than\n"
-     "                    the daemon's server.max_mesh_bytes)\n"
+     "  --radius R        point of the world frame (a part must fit the\n"
+     "                    daemon's server.max_mesh_bytes)\n"
      "\n"
      "Example:\n"
      "  edgecarvectl mesh -o map.ply\n"
