@@ -34,6 +34,7 @@ CoreLoop::CoreLoop(const DaemonOptions& options, CoreInputs inputs, MapBuilder* 
   const MapBuilder::LiveState live = builder_->Live();
   view->live = live.mesh ? live.mesh : std::make_shared<const TriangleMesh>();
   view->live_input = live.input;
+  view->carrying_on = live.carrying_on;
   if (chunks_ != nullptr) {
     view->retired = chunks_->ChunksForView(0);
     view->next_chunk = chunks_->NextIndex();
@@ -242,6 +243,7 @@ void CoreLoop::Publish() {
   const MapBuilder::LiveState live = builder_->Live();
   view->live = live.mesh ? live.mesh : std::make_shared<const TriangleMesh>();
   view->live_input = live.input;
+  view->carrying_on = live.carrying_on;
   view->version = ++version_;
   if (chunks_ != nullptr) {
     view->retired = chunks_->ChunksForView(view->version);

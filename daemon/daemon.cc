@@ -184,17 +184,11 @@ void DaemonImpl::Setup() {
       options_.frontend, options_.carving, *intrinsics, sink_.get(), inputs.budget_policy);
   pipeline->KeepAcceptedPoints(keep_points_);
   if (std::optional<MapUpdate> carried = storage_->TakeCarriedInput()) {
-    // Before the core loop exists, so that its first view (and the first
-    // snapshot, requested at start) holds the surface carried on.
-    const TimestampNs start = MonotonicNowNs();
-    const std::size_t points = carried->points.size();
-    const CarverStats stats = pipeline->CarryOn(std::move(*carried));
+    EC_LOG(kInfo, "core") << "carrying on the live surface of run " << storage_->Carries()->run
+                          << ": " << carried->points.size() << " points, "
+                          << carried->cameras.size() << " cameras";
+    pipeline->CarryOn(std::move(*carried));
     carried_on_ = true;
-    EC_LOG(kInfo, "core") << "carried on the live surface of run " << storage_->Carries()->run
-                          << ": " << stats.points_inserted << " of " << points
-                          << " points inserted, " << stats.surface_triangles
-                          << " live triangles, in " << NanosToMillis(MonotonicNowNs() - start)
-                          << " ms";
   }
   pipeline_ = pipeline.get();
   builder_ = std::move(pipeline);
@@ -289,7 +283,8 @@ int DaemonImpl::Run() {
   if (recorder_) recorder_->Start();
   core_->Start();
   snapshots_->Start();
-  // The surface carried on is named by this run's first snapshot at once:
+  // The surface carried on is named by this run's first snapshot as soon as
+  // it is carved again (the writer waits while the view is carrying on):
   // until then the earlier run's snapshot holds it (docs/DAEMON.md).
   if (carried_on_) snapshots_->Request();
   if (server_) server_->Start();

@@ -68,8 +68,11 @@ class MapBuilder {
   struct LiveState {
     std::shared_ptr<const TriangleMesh> mesh;
     std::shared_ptr<const MapUpdate> input;
+    // An earlier run's live input is still being carved: the live surface
+    // is not whole yet and must not be snapshotted as this run's.
+    bool carrying_on = false;
   };
-  virtual LiveState Live() { return {LiveMesh(), nullptr}; }
+  virtual LiveState Live() { return {LiveMesh(), nullptr, false}; }
   virtual MapCounts Counts() const = 0;
   // The edge-points tracked in the latest frame, in pixels (for display;
   // builders without a front-end have none).

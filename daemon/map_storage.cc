@@ -71,12 +71,12 @@ const LiveRecord* CarryCandidate(const MapState& map) {
   return newest;
 }
 
-// The input kept with `live`, as one update, without the points that are
-// frozen surface already (retired after that snapshot, or by a run that
-// carried it on and died before its own first snapshot): carving them again
-// would build that surface twice.
-MapUpdate ReadCarriedInput(const fs::path& dir, const MapState& map, const LiveRecord& live,
-                           std::uint64_t* dropped) {
+// The input kept with `live`, as one update, checked so that the back-end
+// takes it whole (a bad file is frozen instead). Points that have become
+// frozen surface since (retired after that snapshot) stay: carving them
+// again keeps the live surface beside them whole, and the triangles frozen
+// pieces already hold are left out of new chunks (MapStorage::CarriedSeam).
+MapUpdate ReadCarriedInput(const fs::path& dir, const LiveRecord& live) {
   const fs::path path = dir / live.input;
   std::ifstream in(path);
   if (!in) throw InputError(path.string(), std::string("cannot open: ") + std::strerror(errno));
@@ -85,8 +85,6 @@ MapUpdate ReadCarriedInput(const fs::path& dir, const MapState& map, const LiveR
     std::move(update.cameras.begin(), update.cameras.end(), std::back_inserter(input.cameras));
     std::move(update.points.begin(), update.points.end(), std::back_inserter(input.points));
   }
-  // The back-end must take it whole: checked here, where a bad file can
-  // still be frozen instead.
   std::unordered_set<CameraId> cameras;
   for (const MapCamera& c : input.cameras) {
     if (!cameras.insert(c.id).second) {
@@ -103,18 +101,6 @@ MapUpdate ReadCarriedInput(const fs::path& dir, const MapState& map, const LiveR
                        "point " + std::to_string(p.id) + ": listed twice or non-finite");
     }
   }
-  std::unordered_set<std::string> frozen_since;
-  for (const FrozenPiece& piece : map.pieces) {
-    if (!FrozenAfter(piece, live)) continue;
-    for (const auto& v : ReadPlyFile(dir / piece.file).vertices) {
-      frozen_since.insert(StoredPointKey(v));
-    }
-  }
-  const std::size_t before = input.points.size();
-  std::erase_if(input.points, [&](const MapPoint& p) {
-    return frozen_since.count(StoredPointKey(p.point_in_world)) > 0;
-  });
-  *dropped = before - input.points.size();
   return input;
 }
 
@@ -173,8 +159,7 @@ std::unique_ptr<MapStorage> MapStorage::Open(const fs::path& dir, const MapOptio
     storage->frozen_ = newest->pieces;
     if (const LiveRecord* live = CarryCandidate(*newest)) {
       try {
-        std::uint64_t dropped = 0;
-        storage->carried_input_ = ReadCarriedInput(dir, *newest, *live, &dropped);
+        storage->carried_input_ = ReadCarriedInput(dir, *live);
         storage->carries_ = CarriedLive{live->run, live->sequence};
         std::vector<Eigen::Vector3d> points;
         for (const MapPoint& p : storage->carried_input_->points)
@@ -184,11 +169,7 @@ std::unique_ptr<MapStorage> MapStorage::Open(const fs::path& dir, const MapOptio
                                << " (snapshot " << live->sequence << ", "
                                << storage->carried_input_->points.size() << " points, "
                                << storage->carried_input_->cameras.size() << " cameras, "
-                               << storage->carried_seam_.size() << " frozen seam triangles"
-                               << (dropped > 0 ? ", " + std::to_string(dropped) +
-                                                     " points frozen since left out"
-                                               : std::string())
-                               << ")";
+                               << storage->carried_seam_.size() << " frozen seam triangles)";
       } catch (const InputError& e) {
         EC_LOG(kError, "state") << "the live surface of run " << live->run
                                 << " cannot be carried on, it is frozen instead: " << e.what();

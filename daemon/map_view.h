@@ -74,6 +74,9 @@ struct MapView {
   // The back-end input that carves `live` (MapBuilder::Live), kept with each
   // live snapshot so a restart goes on from it; null when the builder has none.
   std::shared_ptr<const MapUpdate> live_input;
+  // The back-end is still carving an earlier run's live input
+  // (MapBuilder::LiveState): no snapshot is written of this view.
+  bool carrying_on = false;
   std::vector<std::shared_ptr<const RetiredChunk>> retired;  // in retirement order
   GeoOrigin origin;
   std::string frame = "enu";       // world frame convention of the source

@@ -42,10 +42,12 @@ EdgecarvePipeline::~EdgecarvePipeline() {
 void EdgecarvePipeline::BackendLoop() {
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
-    work_ready_.wait(lock, [this] { return stop_ || !waiting_.empty(); });
-    if (waiting_.empty()) return;  // stop_ with nothing left: Finish() drains first
-    MapUpdate update = std::move(waiting_.front());
-    waiting_.pop_front();
+    work_ready_.wait(lock, [this] { return stop_ || !waiting_.empty() || !carried_.empty(); });
+    if (waiting_.empty() && carried_.empty()) return;  // stop_: Finish() drains first
+    const bool carried = !carried_.empty();
+    std::deque<MapUpdate>& from = carried ? carried_ : waiting_;
+    MapUpdate update = std::move(from.front());
+    from.pop_front();
     busy_ = true;
     lock.unlock();
 
@@ -62,7 +64,10 @@ void EdgecarvePipeline::BackendLoop() {
       bool extract = false;
       {
         std::lock_guard<std::mutex> guard(mutex_);
-        extract = waiting_.empty() || start - last_extract_ns_ >= budget_policy_.mesh_refresh_ns;
+        // The last carried-on update always: the first view that is no
+        // longer carrying on must hold all of it.
+        extract = (waiting_.empty() && carried_.empty()) || (carried && carried_.empty()) ||
+                  start - last_extract_ns_ >= budget_policy_.mesh_refresh_ns;
       }
       if (extract) {
         mesh = std::make_shared<TriangleMesh>();
@@ -97,6 +102,15 @@ void EdgecarvePipeline::BackendLoop() {
       if (mesh) {
         mesh_ = std::move(mesh);
         input_ = std::move(input);
+      }
+    }
+    if (carried) {
+      carried_points_ += stats.points_inserted;
+      if (carried_.empty()) {
+        carrying_on_ = false;
+        EC_LOG(kInfo, "core") << "carried on the earlier run's live surface: " << carried_points_
+                              << " points, " << stats.surface_triangles << " live triangles, in "
+                              << NanosToMillis(MonotonicNowNs() - carry_on_start_ns_) << " ms";
       }
     }
     work_done_.notify_all();
@@ -139,8 +153,11 @@ FrameWork EdgecarvePipeline::ProcessFrame(const Frame& frame, const Rigid3d& wor
       }
     }
     ShiftIds(&*result.update);
-    // Room for this update first: the core waits rather than let the queue grow.
-    work.backend_wait_ns = WaitForRoom(max_waiting - 1);
+    // Room for this update first: the core waits rather than let the queue
+    // grow. Not while an earlier run's input is carved at start: the frames
+    // of that moment are tracked and queued (as many as it takes, a few
+    // keyframes) instead of dropped.
+    if (!CarryingOn()) work.backend_wait_ns = WaitForRoom(max_waiting - 1);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       waiting_.push_back(std::move(*result.update));
@@ -164,7 +181,7 @@ void EdgecarvePipeline::Finish() {
   }
   work_ready_.notify_one();
   std::unique_lock<std::mutex> lock(mutex_);
-  work_done_.wait(lock, [this] { return waiting_.empty() && !busy_; });
+  work_done_.wait(lock, [this] { return waiting_.empty() && carried_.empty() && !busy_; });
 }
 
 std::shared_ptr<const TriangleMesh> EdgecarvePipeline::LiveMesh() {
@@ -174,7 +191,12 @@ std::shared_ptr<const TriangleMesh> EdgecarvePipeline::LiveMesh() {
 
 MapBuilder::LiveState EdgecarvePipeline::Live() {
   std::lock_guard<std::mutex> lock(mutex_);
-  return {mesh_, input_};
+  return {mesh_, input_, carrying_on_};
+}
+
+bool EdgecarvePipeline::CarryingOn() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return carrying_on_;
 }
 
 void EdgecarvePipeline::ShiftIds(MapUpdate* update) const {
@@ -186,7 +208,7 @@ void EdgecarvePipeline::ShiftIds(MapUpdate* update) const {
   }
 }
 
-CarverStats EdgecarvePipeline::CarryOn(MapUpdate input) {
+void EdgecarvePipeline::CarryOn(MapUpdate input) {
   // Dense ids from 0, in the input's order (ascending), so they stay small
   // however many restarts a map sees.
   std::unordered_map<CameraId, CameraId> camera_ids;
@@ -208,21 +230,12 @@ CarverStats EdgecarvePipeline::CarryOn(MapUpdate input) {
   }
   camera_id_offset_ = camera_ids.size();
   point_id_offset_ = next_point;
-  std::unique_lock<std::mutex> lock(mutex_);
-  work_done_.wait(lock, [this] { return waiting_.empty() && !busy_; });
-  const std::uint64_t failures = backend_failures_;
-  CarverStats carried;
-  for (MapUpdate& update : Carver::InCameraOrder(std::move(input))) {
-    waiting_.push_back(std::move(update));
-    work_ready_.notify_one();
-    work_done_.wait(lock, [this] { return waiting_.empty() && !busy_; });
-    carried.points_inserted += last_stats_.points_inserted;
-  }
-  if (backend_failures_ != failures) {
-    throw InputError("carried-on live input", "the back-end rejected it (see the log)");
-  }
-  carried.surface_triangles = last_stats_.surface_triangles;
-  return carried;
+  std::vector<MapUpdate> updates = Carver::InCameraOrder(std::move(input));
+  std::lock_guard<std::mutex> lock(mutex_);
+  carry_on_start_ns_ = MonotonicNowNs();
+  for (MapUpdate& update : updates) carried_.push_back(std::move(update));
+  carrying_on_ = !carried_.empty();
+  work_ready_.notify_one();
 }
 
 MapCounts EdgecarvePipeline::Counts() const {

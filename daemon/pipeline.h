@@ -49,13 +49,15 @@ class EdgecarvePipeline final : public MapBuilder {
   std::shared_ptr<const TriangleMesh> LiveMesh() override;
   LiveState Live() override;
 
-  // Before the first frame: carves the live input an earlier run left
-  // (Carver::LiveInput, kept with its last live snapshot) as this back-end's
-  // first update, so the map goes on from that surface instead of building a
-  // second one over it. Its cameras and points are renumbered from 0 and
-  // this run's front-end ids are shifted above them. Blocks until carved;
-  // returns what the update did. Throws InputError for a malformed input.
-  CarverStats CarryOn(MapUpdate input);
+  // Before the first frame: the live input an earlier run left
+  // (Carver::LiveInput, kept with its last live snapshot) is carved first,
+  // camera by camera (Carver::InCameraOrder), so the map goes on from that
+  // surface instead of building a second one over it. Its cameras and
+  // points are renumbered from 0 and this run's front-end ids are shifted
+  // above them. Does not wait: the front-end tracks the first frames
+  // meanwhile, its updates wait behind (not counted against the budget's
+  // queue), and Live() says `carrying_on` until the last one is carved.
+  void CarryOn(MapUpdate input);
   MapCounts Counts() const override;
   std::vector<Eigen::Vector2f> TrackedPixels() const override { return frontend_.TrackedPixels(); }
 
@@ -70,6 +72,7 @@ class EdgecarvePipeline final : public MapBuilder {
   void BackendLoop();
   // Blocks until at most `max_waiting` updates wait; returns the time waited.
   DurationNs WaitForRoom(std::size_t max_waiting);
+  bool CarryingOn() const;
   // This run's ids shifted above the carried-on input's (CarryOn).
   void ShiftIds(MapUpdate* update) const;
   // Back-end time spent since the last call (updates and mesh extraction).
@@ -89,7 +92,11 @@ class EdgecarvePipeline final : public MapBuilder {
   std::condition_variable work_ready_;  // an update was queued, or stop_
   std::condition_variable work_done_;   // an update was finished
   std::deque<MapUpdate> waiting_;
-  bool busy_ = false;  // the back-end is running an update
+  std::deque<MapUpdate> carried_;  // CarryOn's updates, carved before waiting_
+  bool carrying_on_ = false;       // until the last of carried_ is carved
+  TimestampNs carry_on_start_ns_ = 0;
+  std::uint64_t carried_points_ = 0;  // inserted from carried_ so far
+  bool busy_ = false;                 // the back-end is running an update
   bool stop_ = false;
   std::shared_ptr<const TriangleMesh> mesh_;
   std::shared_ptr<const MapUpdate> input_;  // extracted with mesh_

@@ -120,6 +120,12 @@ void SnapshotWriter::Run() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!requested && view->version == last_version_) continue;  // nothing new to write
+      if (view->carrying_on) {
+        // Not this run's map yet: the earlier run's snapshot holds it until
+        // the back-end has carved it again; asked again at the next wake.
+        requested_ = true;
+        continue;
+      }
     }
     std::lock_guard<std::mutex> write_lock(write_mutex_);
     WriteOne(*view);
@@ -130,7 +136,9 @@ std::optional<SnapshotEvent> SnapshotWriter::WriteNow() {
   Stop();
   if (chunks_ != nullptr) chunks_->WritePending();
   std::shared_ptr<const MapView> view = provider_();
-  if (!view) return std::nullopt;
+  // A view still carrying an earlier run on is not this run's map (the core
+  // finishes that before its last view, so only a stop during start-up).
+  if (!view || view->carrying_on) return std::nullopt;
   std::lock_guard<std::mutex> write_lock(write_mutex_);
   return WriteOne(*view);
 }

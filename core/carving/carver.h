@@ -154,7 +154,7 @@ class Carver {
   // one update of everything grows it over the final triangulation, where
   // the manifold test refuses cells the incremental order had carved
   // (measured on a generated drive: matter left in the driven corridor).
-  static std::vector<MapUpdate> InCameraOrder(MapUpdate input);
+  static std::vector<MapUpdate> InCameraOrder(MapUpdate input, std::size_t cameras_per_update = 1);
   // Diagnostic (O(triangulation)): the boundary of every cell that is in O
   // or could join it by the vote rule, manifold or not: the surface O would
   // have without the manifold constraint.

@@ -239,14 +239,15 @@ MapUpdate Carver::Impl::LiveInput(std::uint64_t* without_rays) const {
   return input;
 }
 
-std::vector<MapUpdate> Carver::InCameraOrder(MapUpdate input) {
+std::vector<MapUpdate> Carver::InCameraOrder(MapUpdate input, std::size_t cameras_per_update) {
   std::sort(input.cameras.begin(), input.cameras.end(),
             [](const MapCamera& a, const MapCamera& b) { return a.id < b.id; });
-  std::vector<MapUpdate> updates(input.cameras.size());
+  const std::size_t per = std::max<std::size_t>(1, cameras_per_update);
+  std::vector<MapUpdate> updates((input.cameras.size() + per - 1) / per);
   std::unordered_map<CameraId, std::size_t> index;
   for (std::size_t k = 0; k < input.cameras.size(); ++k) {
-    index.emplace(input.cameras[k].id, k);
-    updates[k].cameras.push_back(input.cameras[k]);
+    index.emplace(input.cameras[k].id, k / per);
+    updates[k / per].cameras.push_back(input.cameras[k]);
   }
   for (MapPoint& point : input.points) {
     std::size_t newest = 0;

@@ -360,12 +360,6 @@ bool RetiredAfter(const FrozenPiece& piece, std::uint64_t run, const LiveRecord&
 
 }  // namespace
 
-bool FrozenAfter(const FrozenPiece& piece, const LiveRecord& live) {
-  return RetiredAfter(piece, live.run, live) || piece.journal_index > live.journal_index;
-}
-
-std::string StoredPointKey(const Eigen::Vector3d& point) { return VertexKey(point); }
-
 std::unordered_set<std::string> FrozenTrianglesAmong(const fs::path& dir, const MapState& map,
                                                      const std::vector<Eigen::Vector3d>& points) {
   std::unordered_set<std::string> corners;

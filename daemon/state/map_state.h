@@ -133,15 +133,6 @@ std::vector<nlohmann::json> WriteChunkPieces(const std::filesystem::path& dir, c
 TriangleMesh WithoutFrozenTriangles(const std::filesystem::path& dir, const MapState& map,
                                     const TriangleMesh& mesh);
 
-// Whether `piece` became frozen surface after the snapshot `live`: its run
-// retired it after that snapshot's view, or a chunk record after the
-// snapshot's completed it (a later run).
-bool FrozenAfter(const FrozenPiece& piece, const LiveRecord& live);
-
-// The position as every file of the map stores it (binary PLY float), as
-// bytes: equal keys are the same stored point.
-std::string StoredPointKey(const Eigen::Vector3d& point);
-
 // Keys of the triangles that frozen pieces of `map` hold with all three
 // corners among `points` (at stored precision): the seam between frozen
 // surface and the live surface a run carries on, which that run's back-end

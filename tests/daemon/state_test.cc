@@ -245,8 +245,8 @@ std::shared_ptr<const MapView> CarriedView(const TriangleMesh& live, std::uint64
 
 // Run 1 stores a chunk, a live snapshot with its back-end input, and a
 // chunk retired after it, then dies. Run 2 goes on from that snapshot: it
-// gets its input without the points frozen since, freezes nothing, and
-// leaves out the frozen triangles its back-end would retire again. Until
+// gets its input, freezes nothing, and leaves out the frozen triangles its
+// back-end would retire again. Until
 // run 2 has a snapshot of its own, run 1's stays in the map; after, it is
 // run 2's surface that counts.
 TEST(ResumeTest, ARestartGoesOnFromTheLastLiveSnapshotInsteadOfFreezingIt) {
@@ -277,10 +277,11 @@ TEST(ResumeTest, ARestartGoesOnFromTheLastLiveSnapshotInsteadOfFreezingIt) {
     EXPECT_EQ(storage->DiskStatus()["carries"]["run"], 1U);
     std::optional<MapUpdate> input = storage->TakeCarriedInput();
     ASSERT_TRUE(input.has_value());
-    // The tetrahedron at x = 30 is frozen since the snapshot: its points go.
-    EXPECT_EQ(input->points.size(), 8U);
+    EXPECT_EQ(input->points.size(), 12U);
     EXPECT_EQ(input->cameras.size(), 1U);
-    EXPECT_EQ(storage->CarriedSeam().size(), 4U);
+    // Frozen triangles with all corners among them: the tetrahedron frozen
+    // before the snapshot and the one retired after it.
+    EXPECT_EQ(storage->CarriedSeam().size(), 8U);
     ChunkStore chunks(storage.get());
     chunks.Append(frozen_before);  // retired again by the carried-on back-end
     EXPECT_EQ(chunks.Chunks().back()->triangles, 0U);

@@ -120,7 +120,8 @@ TEST_F(RestartTest, ARestartWhereTheVehicleStoodGoesOnWithTheSameMap) {
     ASSERT_EQ(Replay(Part("a-" + tag, 0, restart), state, false), 0);
     ASSERT_EQ(Replay(Part("b-" + tag, restart, kFrames), state, true), 0);
     const std::string log = testing::ReadFile(state.string() + ".log");
-    EXPECT_NE(log.find("carried on the live surface of run 1"), std::string::npos) << log;
+    EXPECT_NE(log.find("carrying on the live surface of run 1"), std::string::npos) << log;
+    EXPECT_NE(log.find("carried on the earlier run's live surface"), std::string::npos) << log;
 
     const TriangleMesh map = Export(state, "");
     const TriangleMesh first = Export(state, "--run 1");

@@ -287,6 +287,8 @@ TEST_F(DurableMapTest, SigkillsAndRestartsKeepEveryWrittenChunkInOneFrame) {
   // Lost: what was live at the kills (since their last live snapshot, at
   // most what latest.ply held then) and the drive unseen while down.
   EXPECT_LE(lost, live_area_at_kills + missed_share * whole_area);
+  // Measured 0.14-0.37 % (the retirement seam of the carried-on runs).
+  EXPECT_LT(built_again, 0.01 * whole_area);
 }
 
 // The state directory on a small tmpfs (private mount namespace) that fills
