@@ -159,21 +159,21 @@ std::unique_ptr<MapStorage> MapStorage::Open(const fs::path& dir, const MapOptio
     storage->frozen_ = newest->pieces;
     if (const LiveRecord* live = CarryCandidate(*newest)) {
       try {
-        storage->carried_input_ = ReadCarriedInput(dir, *live);
-        storage->carries_ = CarriedLive{live->run, live->sequence};
+        MapUpdate input = ReadCarriedInput(dir, *live);
         std::vector<Eigen::Vector3d> points;
-        for (const MapPoint& p : storage->carried_input_->points)
-          points.push_back(p.point_in_world);
+        for (const MapPoint& p : input.points) points.push_back(p.point_in_world);
         storage->carried_seam_ = FrozenTrianglesAmong(dir, *newest, points);
         EC_LOG(kInfo, "state") << "going on from the live surface of run " << live->run
-                               << " (snapshot " << live->sequence << ", "
-                               << storage->carried_input_->points.size() << " points, "
-                               << storage->carried_input_->cameras.size() << " cameras, "
+                               << " (snapshot " << live->sequence << ", " << input.points.size()
+                               << " points, " << input.cameras.size() << " cameras, "
                                << storage->carried_seam_.size() << " frozen seam triangles)";
+        // Only once all of it is read: a run that carries nothing freezes.
+        storage->carried_input_ = std::move(input);
+        storage->carries_ = CarriedLive{live->run, live->sequence};
       } catch (const InputError& e) {
         EC_LOG(kError, "state") << "the live surface of run " << live->run
                                 << " cannot be carried on, it is frozen instead: " << e.what();
-        storage->carried_input_.reset();
+        storage->carried_seam_.clear();
       }
     }
   } else {

@@ -99,16 +99,19 @@ void SnapshotWriter::Run() {
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(options_.period_s > 0 ? options_.period_s : 3600.0));
   auto next = std::chrono::steady_clock::now() + period;
+  // A snapshot is owed once the back-end has carved an earlier run's input.
+  bool after_carry_on = false;
   while (true) {
     bool requested = false;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      // Wake up often enough to move retired chunks to disk promptly.
-      const auto until =
-          std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(500));
+      // Wake up often enough to move retired chunks to disk promptly (and
+      // to write the owed snapshot soon after the carrying on ends).
+      const auto wake = std::chrono::milliseconds(after_carry_on ? 50 : 500);
+      const auto until = std::min(next, std::chrono::steady_clock::now() + wake);
       wake_.wait_until(lock, until, [this] { return stop_ || requested_; });
       if (stop_) return;
-      requested = requested_;
+      requested = requested_ || after_carry_on;
       requested_ = false;
     }
     if (chunks_ != nullptr) chunks_->WritePending();
@@ -120,13 +123,11 @@ void SnapshotWriter::Run() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!requested && view->version == last_version_) continue;  // nothing new to write
-      if (view->carrying_on) {
-        // Not this run's map yet: the earlier run's snapshot holds it until
-        // the back-end has carved it again; asked again at the next wake.
-        requested_ = true;
-        continue;
-      }
     }
+    // Not this run's map yet: the earlier run's snapshot holds it until the
+    // back-end has carved it again.
+    after_carry_on = view->carrying_on;
+    if (after_carry_on) continue;
     std::lock_guard<std::mutex> write_lock(write_mutex_);
     WriteOne(*view);
   }
