@@ -2,10 +2,12 @@
 
 #include <Eigen/Geometry>
 
+#include <charconv>
 #include <istream>
 #include <limits>
 #include <ostream>
 #include <sstream>
+#include <string>
 
 #include "core/common/error.h"
 
@@ -13,22 +15,48 @@ namespace edgecarve {
 
 void WriteMapInputHeader(std::ostream& out) { out << "edgecarve-map-input 1\n"; }
 
+namespace {
+
+// Appends numbers to a line buffer: std::to_chars gives the shortest text
+// that reads back to the same value, several times faster than a stream at
+// max_digits10 (a live snapshot's input is tens of thousands of lines).
+class Line {
+ public:
+  template <typename T>
+  Line& operator<<(T value) {
+    char number[32];  // a double's shortest form or a 64-bit integer fits
+    const auto end = std::to_chars(number, number + sizeof number, value).ptr;
+    text_.push_back(' ');
+    text_.append(number, end);
+    return *this;
+  }
+  // Writes the line (`tag` and the numbers) and starts the next one.
+  void Write(const char* tag, std::ostream& out) {
+    out << tag << text_ << '\n';
+    text_.clear();
+  }
+
+ private:
+  std::string text_;
+};
+
+}  // namespace
+
 void WriteMapUpdate(const MapUpdate& update, std::ostream& out) {
-  const auto old_precision = out.precision(std::numeric_limits<double>::max_digits10);
+  Line line;
   for (const MapCamera& c : update.cameras) {
     const Eigen::Vector3d t = c.world_from_camera.translation();
     const Eigen::Quaterniond q(c.world_from_camera.rotation());
-    out << "camera " << c.id << ' ' << c.time_ns << ' ' << t.x() << ' ' << t.y() << ' ' << t.z()
-        << ' ' << q.w() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << '\n';
+    line << c.id << c.time_ns << t.x() << t.y() << t.z() << q.w() << q.x() << q.y() << q.z();
+    line.Write("camera", out);
   }
   for (const MapPoint& p : update.points) {
-    out << "point " << p.id << ' ' << p.point_in_world.x() << ' ' << p.point_in_world.y() << ' '
-        << p.point_in_world.z() << ' ' << p.mean_reprojection_error_px << ' ' << p.seen_by.size();
-    for (CameraId id : p.seen_by) out << ' ' << id;
-    out << '\n';
+    line << p.id << p.point_in_world.x() << p.point_in_world.y() << p.point_in_world.z()
+         << p.mean_reprojection_error_px << p.seen_by.size();
+    for (CameraId id : p.seen_by) line << id;
+    line.Write("point", out);
   }
   out << "end_update\n";
-  out.precision(old_precision);
 }
 
 std::vector<MapUpdate> ReadMapInput(std::istream& in, const std::string& where) {

@@ -8,8 +8,8 @@
 //   end_update
 // Each MapUpdate is its cameras and points followed by "end_update".
 // Coordinates are world_from_camera translation and rotation quaternion
-// (Hamilton, w first), metres, printed with 17 significant digits so a
-// round trip is exact.
+// (Hamilton, w first), metres, each number in the shortest form that reads
+// back to the same value (std::to_chars), so a round trip is exact.
 #pragma once
 
 #include <iosfwd>
