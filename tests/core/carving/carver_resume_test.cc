@@ -15,19 +15,6 @@
 namespace edgecarve {
 namespace {
 
-SyntheticDriveOptions ResumeDrive() {
-  SyntheticDriveOptions d;
-  d.points_per_keyframe = 120;
-  d.max_range_m = 14.0;
-  d.min_views = 3;
-  d.max_views = 6;
-  d.street_half_width_m = 5.0;
-  d.facade_height_m = 6.0;
-  d.speed_mps = 10.0;
-  d.keyframe_rate_hz = 10.0;
-  return d;
-}
-
 using TriangleSet = std::set<std::array<std::array<double, 3>, 3>>;
 
 // Triangles by their corner positions, rotated to start at the smallest
@@ -57,7 +44,7 @@ TEST(CarverResume, ALiveInputCarriesTheLiveSurfaceOnInANewCarver) {
   constexpr int kUpdates = 70;
   constexpr int kRestartAt = 35;
   std::vector<MapUpdate> updates;
-  SyntheticDrive drive(ResumeDrive());
+  SyntheticDrive drive(testing::SmallDrive());
   for (int k = 0; k < kUpdates; ++k) updates.push_back(drive.Next());
 
   InMemorySurfaceSink whole_sink;

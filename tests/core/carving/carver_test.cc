@@ -15,19 +15,6 @@
 namespace edgecarve {
 namespace {
 
-SyntheticDriveOptions SmallDrive() {
-  SyntheticDriveOptions d;
-  d.points_per_keyframe = 120;
-  d.max_range_m = 14.0;
-  d.min_views = 3;
-  d.max_views = 6;
-  d.street_half_width_m = 5.0;
-  d.facade_height_m = 6.0;
-  d.speed_mps = 10.0;
-  d.keyframe_rate_hz = 10.0;
-  return d;
-}
-
 TEST(CarverOptions, DefaultsValidAndBadValuesNamed) {
   EXPECT_EQ(CheckMessage(CarverOptions()), "");
   CarverOptions o;
@@ -47,7 +34,7 @@ TEST(CarverOptions, DefaultsValidAndBadValuesNamed) {
 
 TEST(Carver, SyntheticStreetGivesOrientedManifoldAndExactVotes) {
   Carver carver(testing::SmallCarverOptions());
-  SyntheticDrive drive(SmallDrive());
+  SyntheticDrive drive(testing::SmallDrive());
   std::uint64_t received = 0;
   for (int k = 0; k < 40; ++k) {
     const MapUpdate u = drive.Next();
@@ -95,7 +82,7 @@ TEST(Carver, IchOffGivesTraversalOnlyVotes) {
   CarverOptions o = testing::SmallCarverOptions();
   o.inverse_cone_enabled = false;
   Carver carver(o);
-  SyntheticDrive drive(SmallDrive());
+  SyntheticDrive drive(testing::SmallDrive());
   for (int k = 0; k < 15; ++k) carver.Update(drive.Next());
   EXPECT_EQ(carver.CheckInvariants(), "");
   TriangleMesh mesh;
@@ -113,7 +100,7 @@ TEST(Carver, ConeStopFreesFewerCellsAndKeepsVotesExact) {
     o.require_traversal = false;
     o.cone_stop_m = variant == 0 ? 0.0 : 3.0;
     Carver carver(o);
-    SyntheticDrive drive(SmallDrive());
+    SyntheticDrive drive(testing::SmallDrive());
     for (int k = 0; k < 15; ++k) {
       carver.Update(drive.Next());
       if (k % 5 == 4) {
@@ -143,7 +130,7 @@ TEST(Carver, RetiredVertexRemovalIsSpreadOverUpdates) {
     o.exclude_steiner_triangles = false;  // chunks + live surface close up
     InMemorySurfaceSink sink;
     Carver carver(o, &sink);
-    SyntheticDrive drive(SmallDrive());
+    SyntheticDrive drive(testing::SmallDrive());
     for (int k = 0; k < 70; ++k) {
       const CarverStats s = carver.Update(drive.Next());
       const std::uint64_t waiting = s.vertices_awaiting_removal + s.vertices_removed;
@@ -181,7 +168,7 @@ TEST(Carver, PointsInCarvedSpaceAreShrunkOrDeferredNeverLost) {
     CarverOptions o = testing::SmallCarverOptions();
     o.bridge_max_cells = bridge;
     Carver carver(o);
-    SyntheticDriveOptions d = SmallDrive();
+    SyntheticDriveOptions d = testing::SmallDrive();
     d.free_space_fraction = 0.15;  // outliers floating in the street
     SyntheticDrive drive(d);
     for (int k = 0; k < 40; ++k) {
@@ -222,7 +209,7 @@ TEST(Carver, CellCapIsNeverExceeded) {
     CarverOptions o = testing::SmallCarverOptions();
     o.max_cells = cap;
     Carver carver(o);
-    SyntheticDrive drive(SmallDrive());
+    SyntheticDrive drive(testing::SmallDrive());
     for (int k = 0; k < 25; ++k) {
       const CarverStats s = carver.Update(drive.Next());
       // s.cells counts finite cells; the cap counts the infinite ones too.
@@ -265,7 +252,7 @@ TEST(Carver, RejectsMalformedInput) {
 }
 
 TEST(MapExport, RoundTripIsExact) {
-  SyntheticDriveOptions d = SmallDrive();
+  SyntheticDriveOptions d = testing::SmallDrive();
   d.points_per_keyframe = 30;
   SyntheticDrive drive(d);
   std::vector<MapUpdate> updates;
@@ -297,7 +284,7 @@ TEST(MapExport, RoundTripIsExact) {
 // and every count stays exact.
 TEST(Carver, SamePositionTwiceInOneUpdateIsOneVertex) {
   Carver carver(testing::SmallCarverOptions());
-  SyntheticDrive drive(SmallDrive());
+  SyntheticDrive drive(testing::SmallDrive());
   for (int k = 0; k < 6; ++k) carver.Update(drive.Next());
   MapUpdate u = drive.Next();
   ASSERT_FALSE(u.points.empty());

@@ -7,6 +7,7 @@
 
 #include "core/carving/carver.h"
 #include "core/mesh/triangle_mesh.h"
+#include "tools/synthetic_drive/synthetic_drive.h"
 
 namespace edgecarve::testing {
 
@@ -20,6 +21,22 @@ inline CarverOptions SmallCarverOptions() {
   o.retire_distance_m = 30.0;
   o.retire_bucket_m = 8.0;
   return o;
+}
+
+// The synthetic street at the scale of SmallCarverOptions: 120 points per
+// keyframe seen from 3-6 cameras within 14 m, a 10 m wide street between
+// 6 m facades, 10 m/s at 10 Hz.
+inline SyntheticDriveOptions SmallDrive() {
+  SyntheticDriveOptions d;
+  d.points_per_keyframe = 120;
+  d.max_range_m = 14.0;
+  d.min_views = 3;
+  d.max_views = 6;
+  d.street_half_width_m = 5.0;
+  d.facade_height_m = 6.0;
+  d.speed_mps = 10.0;
+  d.keyframe_rate_hz = 10.0;
+  return d;
 }
 
 // Concatenates meshes, merging vertices with identical coordinates (every
